@@ -1,0 +1,1 @@
+//! Benchmarks live in `benches/*.rs` (criterion, `harness = false`); this library is empty on purpose.

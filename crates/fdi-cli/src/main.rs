@@ -1,0 +1,3 @@
+//! The `fdi` command-line tool.
+
+fn main() {}

@@ -1,0 +1,1 @@
+//! fdi-fit (under construction).

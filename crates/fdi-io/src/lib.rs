@@ -1,0 +1,1 @@
+//! fdi-io (under construction).

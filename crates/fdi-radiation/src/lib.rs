@@ -1,0 +1,1 @@
+//! fdi-radiation (under construction).

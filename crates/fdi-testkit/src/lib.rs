@@ -1,0 +1,1 @@
+//! fdi-testkit (under construction).
