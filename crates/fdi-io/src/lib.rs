@@ -1,1 +1,11 @@
-//! fdi-io (under construction).
+//! Readers of hydrodynamic-code output and writers of radiation models.
+//!
+//! Builds on fdi-radiation for the model types it writes; every reader produces one
+//! [`HydroDatabase`] (dimensional SI, ascending frequencies, `(force, motion)` index order).
+//! Errors are [`ReadError`]s that name the file and the line.
+
+pub mod database;
+pub mod error;
+
+pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
+pub use error::{ReadError, ReadErrorKind};

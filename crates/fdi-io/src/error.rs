@@ -1,0 +1,104 @@
+//! The error type of every reader and writer: what went wrong, and where.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// A read or write failure, naming the file and the line when known.
+///
+/// `parse_*` functions fill in the line; `read_*` wrappers add the path. Displayed as
+/// `path:line: message`, e.g. `fpso.1:1043: expected 5 columns \`PER I J A B\`, found 3`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadError {
+    /// File concerned, when reading from a file.
+    pub path: Option<PathBuf>,
+    /// 1-based line number, when one line is concerned.
+    pub line: Option<usize>,
+    /// What went wrong.
+    pub kind: ReadErrorKind,
+}
+
+/// What went wrong while reading or writing.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReadErrorKind {
+    /// The operating system refused (missing file, permission, ...).
+    #[error("{0}")]
+    Io(String),
+    /// The file is empty.
+    #[error("the file is empty")]
+    Empty,
+    /// The content is not what the format expects at this place.
+    #[error("expected {expected}, found {found}")]
+    Syntax {
+        /// What the format requires here.
+        expected: String,
+        /// What was found instead.
+        found: String,
+    },
+    /// A number is NaN or infinite where a finite value is required.
+    #[error("non-finite value {value} in {what}")]
+    NonFinite {
+        /// The quantity concerned.
+        what: String,
+        /// The text or value found.
+        value: String,
+    },
+    /// A value is out of its valid range (negative period other than -1, index 0, ...).
+    #[error("invalid {what}: {detail}")]
+    Invalid {
+        /// The quantity concerned.
+        what: String,
+        /// Why it is invalid.
+        detail: String,
+    },
+    /// Two parts of the file contradict each other (duplicate rows with different values, ...).
+    #[error("inconsistent data: {0}")]
+    Inconsistent(String),
+    /// Something the reader needs is missing (a variable, a section, a frequency).
+    #[error("missing {0}")]
+    Missing(String),
+    /// The format could not be recognised.
+    #[error("unrecognised format: {0}")]
+    UnknownFormat(String),
+    /// The file uses a feature this reader does not support.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+}
+
+impl ReadError {
+    /// An error at a line, without a path yet.
+    pub fn at(line: usize, kind: ReadErrorKind) -> Self {
+        ReadError { path: None, line: Some(line), kind }
+    }
+
+    /// An error concerning the whole input.
+    pub fn new(kind: ReadErrorKind) -> Self {
+        ReadError { path: None, line: None, kind }
+    }
+
+    /// The same error, attributed to `path` (kept if already set).
+    pub fn with_path(mut self, path: impl Into<PathBuf>) -> Self {
+        if self.path.is_none() {
+            self.path = Some(path.into());
+        }
+        self
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, err: &std::io::Error) -> Self {
+        ReadError { path: Some(path.into()), line: None, kind: ReadErrorKind::Io(err.to_string()) }
+    }
+}
+
+impl fmt::Display for ReadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.path, self.line) {
+            (Some(p), Some(l)) => write!(f, "{}:{l}: {}", p.display(), self.kind),
+            (Some(p), None) => write!(f, "{}: {}", p.display(), self.kind),
+            (None, Some(l)) => write!(f, "line {l}: {}", self.kind),
+            (None, None) => write!(f, "{}", self.kind),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
