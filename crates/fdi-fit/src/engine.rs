@@ -1,0 +1,416 @@
+//! The fitting engine: scaling, the linearised (Levy / Sanathanan–Koerner) solves, the
+//! Levenberg–Marquardt refinement and stability enforcement.
+//!
+//! All work happens in scaled variables: `s̃ = s/ω₀` with `ω₀ = √(ω_min ω_max)`, and `H̃ = H/h₀`
+//! with `h₀ = max |H|`. A model `P̃(s̃)/Q̃(s̃)` with `Q̃` monic maps back to
+//! `Q(s) = ω₀ⁿ Q̃(s/ω₀)` (monic) and `P(s) = h₀ ω₀ⁿ P̃(s/ω₀)`.
+
+use faer::Mat;
+use num_complex::Complex64;
+
+use crate::{
+    FitError, FitOptions, FitReport, FrequencyResponse, Method, Polynomial, RationalFunction, Stability,
+    Termination, lstsq,
+};
+
+/// Fits `P(s)/Q(s)` to `data` as `options` specify.
+///
+/// # Errors
+///
+/// [`FitError::TooFewSamples`] when there are fewer real equations than parameters,
+/// [`FitError::NotStrictlyProper`] and [`FitError::TooManyZerosAtOrigin`] for inconsistent
+/// degrees, [`FitError::Breakdown`] if a least-squares solve produces non-finite values,
+/// [`FitError::Poly`] if root finding fails.
+pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit, FitError> {
+    check_options(data, options)?;
+    let ctx = Ctx::new(data, options.num_degree.max(options.den_degree));
+    let (n, m, z) = (options.den_degree, options.num_degree, options.zeros_at_origin);
+
+    let mut history = Vec::new();
+    let mut iterations = 0;
+    let mut termination = Termination::Converged;
+    let mut dprev = vec![1.0; ctx.len()];
+    let mut best: Option<Candidate> = None;
+    let mut last_condition = 1.0;
+    let mut rank_deficient = false;
+    let sk_iterations = match options.method {
+        Method::Levy => 1,
+        _ => options.max_iterations.max(1),
+    };
+    let mut prev_q: Option<Vec<f64>> = None;
+    for it in 1..=sk_iterations {
+        let sol = ctx.linear_step(n, m, z, &dprev).ok_or(FitError::Breakdown { iteration: it })?;
+        iterations = it;
+        last_condition = sol.condition;
+        rank_deficient = sol.rank_deficient;
+        // Judge each iterate by its true output error with the output-error-optimal numerator for
+        // its denominator: SK's own numerator carries the linearisation's bias, and an early
+        // iterate can have the better poles (close resonances are a typical case).
+        // With stability enforced, every iterate is judged after reflection (|Q(jω)| and hence
+        // the SK weights are unchanged by it), so the best iterate is a stable one.
+        let (q, reflected) = match options.stability {
+            Stability::Enforce => sol.q.reflect_unstable_roots()?,
+            Stability::Ignore => (sol.q, 0),
+        };
+        let p = if reflected > 0 { ctx.numerator_for(&q, m, z) } else { None };
+        let p = p.or_else(|| ctx.numerator_for(&q, m, z)).unwrap_or(sol.p);
+        let cand = Candidate { reflected, ..ctx.candidate(q, p) };
+        history.push(cand.cost.sqrt());
+        let change = prev_q.as_ref().map(|pq| rel_change(pq, cand.q.coeffs()));
+        for (d, s) in dprev.iter_mut().zip(&ctx.s) {
+            *d = cand.q.eval_complex(*s).norm();
+        }
+        prev_q = Some(cand.q.coeffs().to_vec());
+        if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
+            best = Some(cand);
+        }
+        if let Some(c) = change
+            && c <= options.rel_tolerance
+        {
+            termination = Termination::Converged;
+            break;
+        }
+        if it == sk_iterations && options.method != Method::Levy {
+            termination = Termination::MaxIterations;
+        }
+        if dprev.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+            // The denominator vanished on the axis (a pole exactly on a sample): keep the best so far.
+            termination = Termination::Stalled;
+            break;
+        }
+    }
+    let mut best = best.ok_or(FitError::Breakdown { iteration: 1 })?;
+
+    let n_reflected = best.reflected;
+
+    if options.method == Method::GaussNewton {
+        let (refined, steps, term) = ctx.levenberg_marquardt(best, options, &mut history);
+        best = refined;
+        iterations += steps;
+        termination = term;
+    }
+
+    let scaled_poles = best.q.roots()?;
+    let stable = scaled_poles.iter().all(|p| p.re < 0.0);
+    let poles = scaled_poles.iter().map(|p| p * ctx.w0).collect();
+    let model = ctx.unscale(&best.p, &best.q);
+    let (rms, max) = ctx.errors(&best);
+    Ok(crate::Fit {
+        model,
+        poles,
+        report: FitReport {
+            method: options.method,
+            termination,
+            iterations,
+            cost_history: history,
+            rms_rel_error: rms,
+            max_rel_error: max,
+            condition: last_condition,
+            rank_deficient,
+            n_reflected_poles: n_reflected,
+            stable,
+        },
+    })
+}
+
+/// Least-squares numerator of degree `num_degree` (with a factor `s^zeros_at_origin`) for a fixed
+/// denominator `den`, minimising the weighted output error `Σ wₗ |H - P/Q|²`.
+///
+/// # Errors
+///
+/// [`FitError::Denominator`] for a zero or non-finite denominator, [`FitError::TooFewSamples`],
+/// [`FitError::TooManyZerosAtOrigin`], [`FitError::Breakdown`].
+pub fn fit_numerator(
+    data: &FrequencyResponse,
+    den: &Polynomial,
+    num_degree: usize,
+    zeros_at_origin: usize,
+) -> Result<Polynomial, FitError> {
+    if den.is_zero() || den.check_finite().is_err() {
+        return Err(FitError::Denominator(format!("{:?}", den.coeffs())));
+    }
+    if zeros_at_origin > num_degree {
+        return Err(FitError::TooManyZerosAtOrigin { zeros: zeros_at_origin, num: num_degree });
+    }
+    let needed = num_degree + 1 - zeros_at_origin;
+    if 2 * data.len() < needed {
+        return Err(FitError::TooFewSamples { needed, got: data.len(), equations: 2 * data.len() });
+    }
+    let ctx = Ctx::new(data, num_degree.max(den.degree().unwrap_or(0)));
+    let n = den.degree().unwrap_or(0);
+    // Scaled denominator Q̃(s̃) = Q(ω₀ s̃) / ω₀ⁿ (leading coefficient kept as given).
+    let q = den.scale_variable(ctx.w0).scale(ctx.w0.powi(-(n as i32)));
+    let p = ctx.numerator_for(&q, num_degree, zeros_at_origin).ok_or(FitError::Breakdown { iteration: 1 })?;
+    Ok(ctx.unscale_num(&p, n))
+}
+
+/// Relative RMS error `sqrt(Σ wₗ |H - Ĥ|² / Σ wₗ |H|²)` of `model` on `data`.
+pub fn rel_rms_error(data: &FrequencyResponse, model: &RationalFunction) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for ((&w, &h), &wt) in data.omega().iter().zip(data.response()).zip(data.weights()) {
+        num += wt * (h - model.eval_jw(w)).norm_sqr();
+        den += wt * h.norm_sqr();
+    }
+    if den > 0.0 { (num / den).sqrt() } else { num.sqrt() }
+}
+
+fn check_options(data: &FrequencyResponse, o: &FitOptions) -> Result<(), FitError> {
+    if o.zeros_at_origin > o.num_degree {
+        return Err(FitError::TooManyZerosAtOrigin { zeros: o.zeros_at_origin, num: o.num_degree });
+    }
+    if o.strictly_proper && o.num_degree >= o.den_degree {
+        return Err(FitError::NotStrictlyProper { num: o.num_degree, den: o.den_degree });
+    }
+    let needed = o.n_params();
+    if 2 * data.len() < needed {
+        return Err(FitError::TooFewSamples { needed, got: data.len(), equations: 2 * data.len() });
+    }
+    Ok(())
+}
+
+fn rel_change(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+    let den: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt();
+    if den > 0.0 { num / den } else { num }
+}
+
+/// A model in scaled variables with its weighted squared relative cost.
+#[derive(Debug, Clone)]
+struct Candidate {
+    q: Polynomial,
+    p: Polynomial,
+    cost: f64,
+    /// Poles reflected from the right half-plane to obtain `q`.
+    reflected: usize,
+}
+
+/// Result of one linearised solve, in scaled variables.
+struct LinearSolution {
+    q: Polynomial,
+    p: Polynomial,
+    condition: f64,
+    rank_deficient: bool,
+}
+
+/// Iteration state: scaled samples and powers of `s̃ₗ = jωₗ/ω₀`.
+struct Ctx {
+    w0: f64,
+    h0: f64,
+    s: Vec<Complex64>,
+    h: Vec<Complex64>,
+    sqrt_w: Vec<f64>,
+    /// `powers[l][k] = s̃ₗᵏ` for `k = 0..=max_degree`.
+    powers: Vec<Vec<Complex64>>,
+    /// `Σ wₗ |H̃ₗ|²`, the normalisation of the relative cost.
+    norm: f64,
+}
+
+impl Ctx {
+    fn new(data: &FrequencyResponse, max_degree: usize) -> Self {
+        let omega = data.omega();
+        let w0 = (omega[0] * omega[omega.len() - 1]).sqrt();
+        let h0 = data.response().iter().map(|h| h.norm()).fold(0.0, f64::max);
+        let h0 = if h0 > 0.0 { h0 } else { 1.0 };
+        let s: Vec<Complex64> = omega.iter().map(|&w| Complex64::new(0.0, w / w0)).collect();
+        let h: Vec<Complex64> = data.response().iter().map(|&v| v / h0).collect();
+        let sqrt_w: Vec<f64> = data.weights().iter().map(|w| w.sqrt()).collect();
+        let powers = s
+            .iter()
+            .map(|&sl| {
+                let mut v = Vec::with_capacity(max_degree + 1);
+                let mut acc = Complex64::new(1.0, 0.0);
+                for _ in 0..=max_degree {
+                    v.push(acc);
+                    acc *= sl;
+                }
+                v
+            })
+            .collect();
+        let norm = h.iter().zip(&sqrt_w).map(|(h, sw)| sw * sw * h.norm_sqr()).sum::<f64>();
+        Ctx { w0, h0, s, h, sqrt_w, powers, norm: if norm > 0.0 { norm } else { 1.0 } }
+    }
+
+    fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// One linearised solve: minimise `Σ |wₗ/dₗ|² |Q̃(s̃ₗ) H̃ₗ - P̃(s̃ₗ)|²` with `Q̃` monic.
+    /// With `dₗ = 1` this is Levy's problem; with `dₗ = |Q̃₋₁(s̃ₗ)|` it is one SK iteration.
+    fn linear_step(&self, n: usize, m: usize, z: usize, d: &[f64]) -> Option<LinearSolution> {
+        let np = m + 1 - z;
+        let cols = n + np;
+        let rows = 2 * self.len();
+        let mut a = Mat::<f64>::zeros(rows, cols);
+        let mut b = vec![0.0; rows];
+        for l in 0..self.len() {
+            let c = self.sqrt_w[l] / d[l];
+            let pw = &self.powers[l];
+            let hl = self.h[l] * c;
+            for k in 0..n {
+                let v = hl * pw[k];
+                a[(2 * l, k)] = v.re;
+                a[(2 * l + 1, k)] = v.im;
+            }
+            for k in 0..np {
+                let v = -pw[k + z] * c;
+                a[(2 * l, n + k)] = v.re;
+                a[(2 * l + 1, n + k)] = v.im;
+            }
+            let r = -hl * pw[n];
+            b[2 * l] = r.re;
+            b[2 * l + 1] = r.im;
+        }
+        let sol = lstsq::solve(a, &b)?;
+        let mut q = sol.x[..n].to_vec();
+        q.push(1.0);
+        let mut p = vec![0.0; z];
+        p.extend_from_slice(&sol.x[n..]);
+        Some(LinearSolution {
+            q: Polynomial::new(q),
+            p: Polynomial::new(p),
+            condition: sol.condition,
+            rank_deficient: sol.rank < cols,
+        })
+    }
+
+    /// Output-error least-squares numerator for a fixed scaled denominator.
+    fn numerator_for(&self, q: &Polynomial, m: usize, z: usize) -> Option<Polynomial> {
+        let np = m + 1 - z;
+        let rows = 2 * self.len();
+        let mut a = Mat::<f64>::zeros(rows, np);
+        let mut b = vec![0.0; rows];
+        for l in 0..self.len() {
+            let inv_q = Complex64::new(self.sqrt_w[l], 0.0) / q.eval_complex(self.s[l]);
+            for k in 0..np {
+                let v = self.powers[l][k + z] * inv_q;
+                a[(2 * l, k)] = v.re;
+                a[(2 * l + 1, k)] = v.im;
+            }
+            let r = self.h[l] * self.sqrt_w[l];
+            b[2 * l] = r.re;
+            b[2 * l + 1] = r.im;
+        }
+        let sol = lstsq::solve(a, &b)?;
+        let mut p = vec![0.0; z];
+        p.extend_from_slice(&sol.x);
+        Some(Polynomial::new(p))
+    }
+
+    fn candidate(&self, q: Polynomial, p: Polynomial) -> Candidate {
+        let cost = self.cost(&q, &p);
+        Candidate { q, p, cost, reflected: 0 }
+    }
+
+    /// `Σ wₗ |H̃ₗ - P̃/Q̃|² / Σ wₗ |H̃ₗ|²` (infinite if the model is not finite on the samples).
+    fn cost(&self, q: &Polynomial, p: &Polynomial) -> f64 {
+        let mut acc = 0.0;
+        for l in 0..self.len() {
+            let e = self.h[l] - p.eval_complex(self.s[l]) / q.eval_complex(self.s[l]);
+            acc += self.sqrt_w[l] * self.sqrt_w[l] * e.norm_sqr();
+        }
+        let c = acc / self.norm;
+        if c.is_finite() { c } else { f64::INFINITY }
+    }
+
+    fn errors(&self, c: &Candidate) -> (f64, f64) {
+        let hmax = self.h.iter().map(|h| h.norm()).fold(0.0, f64::max);
+        let emax = self
+            .s
+            .iter()
+            .zip(&self.h)
+            .map(|(&s, &h)| (h - c.p.eval_complex(s) / c.q.eval_complex(s)).norm())
+            .fold(0.0, f64::max);
+        (c.cost.sqrt(), if hmax > 0.0 { emax / hmax } else { emax })
+    }
+
+    /// Levenberg–Marquardt on the true output error, parameters `q̃₀..q̃ₙ₋₁, p̃_z..p̃ₘ`.
+    fn levenberg_marquardt(
+        &self,
+        start: Candidate,
+        o: &FitOptions,
+        history: &mut Vec<f64>,
+    ) -> (Candidate, usize, Termination) {
+        let (n, m, z) = (o.den_degree, o.num_degree, o.zeros_at_origin);
+        let np = m + 1 - z;
+        let cols = n + np;
+        let rows = 2 * self.len();
+        let mut cur = start;
+        let mut lambda: f64 = 1e-3;
+        let mut steps = 0;
+        for _ in 0..o.refine_iterations {
+            // Residual r = √w (H̃ - P̃/Q̃); ∂r/∂p̃ₖ = -√w s̃^(k+z)/Q̃; ∂r/∂q̃ₖ = √w P̃ s̃ᵏ/Q̃².
+            let mut jac = Mat::<f64>::zeros(rows + cols, cols);
+            let mut rhs = vec![0.0; rows + cols];
+            for l in 0..self.len() {
+                let sw = self.sqrt_w[l];
+                let qv = cur.q.eval_complex(self.s[l]);
+                let pv = cur.p.eval_complex(self.s[l]);
+                let r = (self.h[l] - pv / qv) * sw;
+                rhs[2 * l] = -r.re;
+                rhs[2 * l + 1] = -r.im;
+                let dq = pv / (qv * qv) * sw;
+                for k in 0..n {
+                    let v = dq * self.powers[l][k];
+                    jac[(2 * l, k)] = v.re;
+                    jac[(2 * l + 1, k)] = v.im;
+                }
+                let dp = -Complex64::new(sw, 0.0) / qv;
+                for k in 0..np {
+                    let v = dp * self.powers[l][k + z];
+                    jac[(2 * l, n + k)] = v.re;
+                    jac[(2 * l + 1, n + k)] = v.im;
+                }
+            }
+            let col_norms: Vec<f64> = (0..cols).map(|j| jac.col(j).norm_l2().max(1e-300)).collect();
+            let mut improved = false;
+            while lambda < 1e12 {
+                let mut aug = jac.clone();
+                for (j, cn) in col_norms.iter().enumerate() {
+                    aug[(rows + j, j)] = lambda.sqrt() * cn;
+                }
+                let Some(sol) = lstsq::solve(aug, &rhs) else { break };
+                let mut q = cur.q.padded(n + 1);
+                for k in 0..n {
+                    q[k] += sol.x[k];
+                }
+                q[n] = 1.0;
+                let mut p = cur.p.padded(m + 1);
+                for k in 0..np {
+                    p[k + z] += sol.x[n + k];
+                }
+                let cand = self.candidate(Polynomial::new(q), Polynomial::new(p));
+                let admissible = o.stability == Stability::Ignore
+                    || cand.q.roots().map(|r| r.iter().all(|p| p.re < 0.0)).unwrap_or(false);
+                if admissible && cand.cost < cur.cost {
+                    let decrease = (cur.cost - cand.cost) / cur.cost.max(f64::MIN_POSITIVE);
+                    cur = Candidate { reflected: cur.reflected, ..cand };
+                    lambda = (lambda / 3.0).max(1e-12);
+                    steps += 1;
+                    history.push(cur.cost.sqrt());
+                    improved = true;
+                    if decrease <= o.rel_tolerance {
+                        return (cur, steps, Termination::Converged);
+                    }
+                    break;
+                }
+                lambda *= 4.0;
+            }
+            if !improved {
+                let term = if steps == 0 { Termination::Stalled } else { Termination::Converged };
+                return (cur, steps, term);
+            }
+        }
+        (cur, steps, Termination::MaxIterations)
+    }
+
+    /// Maps a scaled model back to the original frequency variable.
+    fn unscale(&self, p: &Polynomial, q: &Polynomial) -> RationalFunction {
+        let n = q.degree().unwrap_or(0);
+        let qn = q.scale_variable(1.0 / self.w0).scale(self.w0.powi(n as i32));
+        RationalFunction::new(self.unscale_num(p, n), qn)
+    }
+
+    fn unscale_num(&self, p: &Polynomial, n: usize) -> Polynomial {
+        p.scale_variable(1.0 / self.w0).scale(self.h0 * self.w0.powi(n as i32))
+    }
+}
