@@ -24,62 +24,22 @@ use crate::{
 pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit, FitError> {
     check_options(data, options)?;
     let ctx = Ctx::new(data, options.num_degree.max(options.den_degree));
-    let (n, m, z) = (options.den_degree, options.num_degree, options.zeros_at_origin);
+    let n = options.den_degree;
 
-    let mut history = Vec::new();
-    let mut iterations = 0;
-    let mut termination = Termination::Converged;
-    let mut dprev = vec![1.0; ctx.len()];
-    let mut best: Option<Candidate> = None;
-    let mut last_condition = 1.0;
-    let mut rank_deficient = false;
-    let sk_iterations = match options.method {
-        Method::Levy => 1,
-        _ => options.max_iterations.max(1),
-    };
-    let mut prev_q: Option<Vec<f64>> = None;
-    for it in 1..=sk_iterations {
-        let sol = ctx.linear_step(n, m, z, &dprev).ok_or(FitError::Breakdown { iteration: it })?;
-        iterations = it;
-        last_condition = sol.condition;
-        rank_deficient = sol.rank_deficient;
-        // Judge each iterate by its true output error with the output-error-optimal numerator for
-        // its denominator: SK's own numerator carries the linearisation's bias, and an early
-        // iterate can have the better poles (close resonances are a typical case).
-        // With stability enforced, every iterate is judged after reflection (|Q(jω)| and hence
-        // the SK weights are unchanged by it), so the best iterate is a stable one.
-        let (q, reflected) = match options.stability {
-            Stability::Enforce => sol.q.reflect_unstable_roots()?,
-            Stability::Ignore => (sol.q, 0),
-        };
-        let p = if reflected > 0 { ctx.numerator_for(&q, m, z) } else { None };
-        let p = p.or_else(|| ctx.numerator_for(&q, m, z)).unwrap_or(sol.p);
-        let cand = Candidate { reflected, ..ctx.candidate(q, p) };
-        history.push(cand.cost.sqrt());
-        let change = prev_q.as_ref().map(|pq| rel_change(pq, cand.q.coeffs()));
-        for (d, s) in dprev.iter_mut().zip(&ctx.s) {
-            *d = cand.q.eval_complex(*s).norm();
-        }
-        prev_q = Some(cand.q.coeffs().to_vec());
-        if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
-            best = Some(cand);
-        }
-        if let Some(c) = change
-            && c <= options.rel_tolerance
-        {
-            termination = Termination::Converged;
-            break;
-        }
-        if it == sk_iterations && options.method != Method::Levy {
-            termination = Termination::MaxIterations;
-        }
-        if dprev.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
-            // The denominator vanished on the axis (a pole exactly on a sample): keep the best so far.
-            termination = Termination::Stalled;
-            break;
+    let levy_start = vec![1.0; ctx.len()];
+    let mut run = sk_run(&ctx, options, &levy_start)?;
+    if options.method != Method::Levy && n >= 2 {
+        // A second start, from n lightly damped poles spread log-uniformly over the band (the
+        // starting poles of vector fitting): Levy's start can sit in the basin of a spurious
+        // resonance that SK then cannot leave. Keep the run with the lower output error.
+        let alt = sk_run(&ctx, options, &ctx.spread_pole_weights(n))?;
+        if alt.best.cost < run.best.cost {
+            run = alt;
         }
     }
-    let mut best = best.ok_or(FitError::Breakdown { iteration: 1 })?;
+    let SkRun { best, mut history, mut iterations, mut termination, last_condition, rank_deficient } = run;
+    let mut best = best;
+
 
     let n_reflected = best.reflected;
 
@@ -111,6 +71,95 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
             stable,
         },
     })
+}
+
+/// Outcome of one Sanathanan–Koerner run.
+struct SkRun {
+    best: Candidate,
+    history: Vec<f64>,
+    iterations: usize,
+    termination: Termination,
+    last_condition: f64,
+    rank_deficient: bool,
+}
+
+/// Safeguarded Sanathanan–Koerner iterations from the initial weights `1/init`.
+fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitError> {
+    let (n, m, z) = (options.den_degree, options.num_degree, options.zeros_at_origin);
+    let mut history = Vec::new();
+    let mut iterations = 0;
+    let mut termination = Termination::Converged;
+    let mut weights = init.to_vec();
+    let mut last_condition = 1.0;
+    let mut rank_deficient = false;
+    let sk_iterations = match options.method {
+        Method::Levy => 1,
+        _ => options.max_iterations.max(1),
+    };
+    let judge = |q: Polynomial, fallback: Option<Polynomial>| -> Result<Candidate, FitError> {
+        // Each iterate is judged by its true output error with the output-error-optimal numerator
+        // for its denominator (SK's own numerator carries the linearisation's bias). With
+        // stability enforced it is judged after reflection, which leaves |Q(jω)| and so the SK
+        // weights unchanged; the accepted iterate is therefore always stable.
+        let (q, reflected) = match options.stability {
+            Stability::Enforce => q.reflect_unstable_roots()?,
+            Stability::Ignore => (q, 0),
+        };
+        let p = ctx.numerator_for(&q, m, z).or(fallback).ok_or(FitError::Breakdown { iteration: 0 })?;
+        Ok(Candidate { reflected, ..ctx.candidate(q, p) })
+    };
+    let mut cur: Option<Candidate> = None;
+    for it in 1..=sk_iterations {
+        let sol = ctx.linear_step(n, m, z, &weights).ok_or(FitError::Breakdown { iteration: it })?;
+        iterations = it;
+        last_condition = sol.condition;
+        rank_deficient = sol.rank_deficient;
+        let mut cand = judge(sol.q.clone(), Some(sol.p))?;
+        if let Some(prev) = &cur
+            && !(cand.cost <= prev.cost * (1.0 + 1e-9) || cand.cost.sqrt() <= 1e-13)
+        {
+            // Safeguard: the plain SK step raised the output error (SK is not a descent method
+            // and can drift away under noise). Try shorter steps along the change of the
+            // denominator; if none helps, stop with the best iterate.
+            let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
+            let mut accepted = None;
+            for alpha in [0.5, 0.25, 0.125] {
+                let qa: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + alpha * (b - a)).collect();
+                let c = judge(Polynomial::new(qa), None)?;
+                if c.cost < prev.cost {
+                    accepted = Some(c);
+                    break;
+                }
+            }
+            match accepted {
+                Some(c) => cand = c,
+                None => {
+                    termination = Termination::Stalled;
+                    break;
+                }
+            }
+        }
+        history.push(cand.cost.sqrt());
+        let change = cur.as_ref().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
+        for (d, s) in weights.iter_mut().zip(&ctx.s) {
+            *d = cand.q.eval_complex(*s).norm();
+        }
+        cur = Some(cand);
+        if change.is_some_and(|c| c <= options.rel_tolerance) {
+            termination = Termination::Converged;
+            break;
+        }
+        if it == sk_iterations && options.method != Method::Levy {
+            termination = Termination::MaxIterations;
+        }
+        if weights.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+            // The denominator vanished on the axis (a pole exactly on a sample).
+            termination = Termination::Stalled;
+            break;
+        }
+    }
+    let best = cur.ok_or(FitError::Breakdown { iteration: 1 })?;
+    Ok(SkRun { best, history, iterations, termination, last_condition, rank_deficient })
 }
 
 /// Least-squares numerator of degree `num_degree` (with a factor `s^zeros_at_origin`) for a fixed
@@ -228,6 +277,21 @@ impl Ctx {
             .collect();
         let norm = h.iter().zip(&sqrt_w).map(|(h, sw)| sw * sw * h.norm_sqr()).sum::<f64>();
         Ctx { w0, h0, s, h, sqrt_w, powers, norm: if norm > 0.0 { norm } else { 1.0 } }
+    }
+
+    /// `|Q₀(s̃ₗ)|` for `n` starting poles `-0.01β ± jβ` with `β` log-spaced over the scaled band
+    /// (one real pole at `-1` when `n` is odd).
+    fn spread_pole_weights(&self, n: usize) -> Vec<f64> {
+        let (lo, hi) = (self.s[0].im, self.s[self.len() - 1].im);
+        let pairs = n / 2;
+        let mut q = if n % 2 == 1 { Polynomial::new(vec![1.0, 1.0]) } else { Polynomial::constant(1.0) };
+        for k in 0..pairs {
+            let t = if pairs > 1 { k as f64 / (pairs - 1) as f64 } else { 0.5 };
+            let beta = lo * (hi / lo).powf(t);
+            let alpha = 0.01 * beta;
+            q = &q * &Polynomial::new(vec![alpha * alpha + beta * beta, 2.0 * alpha, 1.0]);
+        }
+        self.s.iter().map(|&s| q.eval_complex(s).norm()).collect()
     }
 
     fn len(&self) -> usize {
