@@ -194,6 +194,24 @@ impl HydroDatabase {
         self.has_data[i * self.n_dofs() + k]
     }
 
+    /// Labels for `n_bodies` rigid bodies (6 DOFs each: `Surge` ... `Yaw`, prefixed `Body b__`
+    /// when there are several bodies) followed by generalised modes `Mode7`, `Mode8`, ... up to
+    /// `n_dofs` in total (WAMIT numbering: the first generalised mode is `6 * n_bodies + 1`).
+    pub fn dof_labels_for_bodies(n_bodies: usize, n_dofs: usize) -> Vec<String> {
+        const NAMES: [&str; 6] = ["Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw"];
+        (0..n_dofs)
+            .map(|d| {
+                if d >= n_bodies * 6 {
+                    format!("Mode{}", d + 1)
+                } else if n_bodies > 1 {
+                    format!("Body {}__{}", d / 6 + 1, NAMES[d % 6])
+                } else {
+                    NAMES[d % 6].to_string()
+                }
+            })
+            .collect()
+    }
+
     /// Standard 6-DOF labels for `n_bodies` bodies (`Surge` ... `Yaw`, prefixed `Body b__` when
     /// there are several bodies).
     pub fn default_dof_labels(n_dofs: usize) -> Vec<String> {
@@ -201,7 +219,11 @@ impl HydroDatabase {
         let n_bodies = n_dofs.div_ceil(6);
         (0..n_dofs)
             .map(|d| {
-                let name = if d < n_bodies * 6 { NAMES[d % 6].to_string() } else { format!("Mode{}", d + 1) };
+                let name = if d < n_bodies * 6 {
+                    NAMES[d % 6].to_string()
+                } else {
+                    format!("Mode{}", d + 1)
+                };
                 if n_bodies > 1 { format!("Body {}__{}", d / 6 + 1, name) } else { name }
             })
             .collect()

@@ -6,6 +6,9 @@
 
 pub mod database;
 pub mod error;
+mod table;
+mod text;
+pub mod wamit;
 
 pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
 pub use error::{ReadError, ReadErrorKind};

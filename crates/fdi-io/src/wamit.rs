@@ -1,0 +1,578 @@
+//! Reader of WAMIT's added-mass and damping file `<root>.1`, with the `<root>.out` log and the
+//! `<root>.cfg` configuration beside it when present.
+//!
+//! What the file holds (WAMIT manual §4; seen in MSS `fpso.1` and OpenFAST `spar.1`):
+//! - No header (unless `NUMHDR=1`, then one text line, skipped here), whitespace-separated rows
+//!   `PER I J Ā B̄` in Fortran `E` format; `D` exponents and tabs are accepted too.
+//! - `PER = -1` is the infinite period (ω = 0) and `PER = 0` the zero period (ω = ∞); those rows
+//!   have four columns (no damping) and become [`HydroDatabase::a_zero`] and
+//!   [`HydroDatabase::a_inf`]. They are flags, so they keep this meaning whatever `IPEROUT` is.
+//! - `IPEROUT` (or `IPERIO`) in the `.cfg` says what a positive first column is: 1 = period in s
+//!   (the default), 2 = frequency in rad/s. Wavenumber outputs (3, 4) and wavelengths (5) are
+//!   rejected as unsupported rather than guessed.
+//! - Rows come in any order (MSS `fpso.1` has ascending periods, OpenFAST `spar.1` descending):
+//!   they are grouped by unique `PER` and sorted by ω. Pairs `(I, J)` absent from the file are
+//!   0 and marked as carrying no data ([`HydroDatabase::has_data`]).
+//! - `I, J` run to `6·NBODY`, then generalised modes. `I` is the force mode and `J` the motion
+//!   mode (WAMIT's `A_ij`: force in mode i per unit acceleration in mode j), the database's
+//!   `(i, k)` order. Axes are WAMIT's (z up), unchanged; see [`crate::convention`].
+//!
+//! Dimensionalisation (WAMIT manual §4.2; HydroDyn `WAMIT.f90`; MSS `wamit2vessel.m`), with
+//! ρ the density option (default 1025 kg/m³, always recorded in [`HydroDatabase::rho`]) and
+//! L = `ULEN`, the "Length scale" of the `.out`:
+//!
+//! A_ij = Ā_ij ρ Lᵏ,  B_ij = B̄_ij ρ ω Lᵏ,  k = 3 + (i is a rotation) + (j is a rotation),
+//!
+//! so k = 3 for translation–translation, 4 for mixed, 5 for rotation–rotation couplings. A
+//! generalised mode (index above `6·NBODY`) counts as a translation in this rule and is accepted
+//! only with L = 1, as HydroDyn does, because its normalisation depends on the user's mode shape.
+//!
+//! `NBODY` comes from the `.out` (one `XBODY =` line per body) or [`WamitOptions::nbody`];
+//! without either, every index is taken as a rigid-body mode of `⌈max(I, J)/6⌉` bodies.
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use crate::database::{Format, HydroDatabase, Source, Warning};
+use crate::error::{ReadError, ReadErrorKind};
+use crate::table::{self, DuplicateTally, Freq, LongTable};
+use crate::text;
+
+#[cfg(test)]
+mod tests;
+
+/// Options of the WAMIT reader. Values given here override what the `.out` and `.cfg` say.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WamitOptions {
+    /// Water density used to dimensionalise, kg/m³ (WAMIT files do not record it). Default 1025.
+    pub rho: f64,
+    /// Length scale `ULEN` in m; `None`: from the `.out`, else 1 (with a `ulen-assumed` warning).
+    pub ulen: Option<f64>,
+    /// Gravity in m/s²; `None`: from the `.out`, else 9.81. Only recorded: the `.1` coefficients
+    /// do not depend on it.
+    pub g: Option<f64>,
+    /// Meaning of the first column (1 = period in s, 2 = frequency in rad/s); `None`: from the
+    /// `.cfg` (`IPEROUT`, else `IPERIO`), else 1.
+    pub iperout: Option<u8>,
+    /// Number of bodies; `None`: from the `.out`, else `⌈max(I, J)/6⌉`.
+    pub nbody: Option<usize>,
+}
+
+impl Default for WamitOptions {
+    fn default() -> Self {
+        WamitOptions { rho: 1025.0, ulen: None, g: None, iperout: None, nbody: None }
+    }
+}
+
+/// Facts read from a WAMIT `.out` log.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutInfo {
+    /// `ULEN`, from the "Length scale:" line, m.
+    pub ulen: Option<f64>,
+    /// From the "Gravity:" line, m/s².
+    pub g: Option<f64>,
+    /// From the "Water depth:" line: `Some(None)` for "infinite", `Some(Some(h))` for h metres.
+    pub depth: Option<Option<f64>>,
+    /// Number of bodies (`XBODY =` lines before the first result), when any was seen.
+    pub nbody: Option<usize>,
+    /// WAMIT version, from the "WAMIT  Version" banner.
+    pub version: Option<String>,
+}
+
+/// Facts read from a WAMIT `.cfg` configuration file.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CfgInfo {
+    /// `IPEROUT`, or `IPERIO` (which sets both input and output) when `IPEROUT` is absent.
+    pub iperout: Option<u8>,
+    /// `NUMHDR`: whether output files start with a header line.
+    pub numhdr: Option<bool>,
+}
+
+/// Reads `<root>.1`, looking beside it for `<root>.out` (ULEN, gravity, depth, NBODY) and
+/// `<root>.cfg` (IPEROUT). `options` override both.
+///
+/// # Errors
+/// As [`parse`], with the path attached; [`ReadErrorKind::Io`] when a file exists but cannot be
+/// read; errors in the `.out` or `.cfg` name that file.
+pub fn read(path: &Path, options: &WamitOptions) -> Result<HydroDatabase, ReadError> {
+    let text = text::read_text(path)?;
+    let mut ctx = Context::from_options(options);
+    if let Some(out_path) = sibling(path, "out") {
+        let out = parse_out(&text::read_text(&out_path)?).map_err(|e| e.with_path(&out_path))?;
+        ctx.metadata.push(("out_file".into(), out_path.display().to_string()));
+        ctx.apply_out(&out, options);
+    }
+    if let Some(cfg_path) = sibling(path, "cfg") {
+        let cfg = parse_cfg(&text::read_text(&cfg_path)?).map_err(|e| e.with_path(&cfg_path))?;
+        ctx.metadata.push(("cfg_file".into(), cfg_path.display().to_string()));
+        ctx.apply_cfg(&cfg, options);
+    }
+    let mut db = parse_with(&text, ctx).map_err(|e| e.with_path(path))?;
+    db.source.path = Some(path.display().to_string());
+    Ok(db)
+}
+
+/// Parses the text of a `.1` file with `options` only (no `.out` / `.cfg`): ULEN defaults to 1
+/// (with a `ulen-assumed` warning), gravity to 9.81, IPEROUT to 1.
+///
+/// # Errors
+/// - [`ReadErrorKind::Empty`] when there is no row;
+/// - [`ReadErrorKind::Syntax`] for a wrong column count or a token that is not a number
+///   (`line 3: expected 5 columns \`PER I J A B\`, found 3`);
+/// - [`ReadErrorKind::NonFinite`] for NaN or infinite values;
+/// - [`ReadErrorKind::Invalid`] for negative periods other than -1, index 0, or bad options;
+/// - [`ReadErrorKind::Inconsistent`] for repeated `(PER, I, J)` rows with different values
+///   (identical repeats are a `duplicate-row` warning);
+/// - [`ReadErrorKind::Unsupported`] for IPEROUT 3, 4, 5 and for generalised modes with ULEN ≠ 1.
+///
+/// # Examples
+/// ```
+/// use fdi_io::wamit::{parse, WamitOptions};
+/// let text = " -1.0  3  3  1.0\n  0.0  3  3  0.5\n  6.283185307179586  3  3  0.6  0.1\n";
+/// let db = parse(text, &WamitOptions::default())?;
+/// assert_eq!(db.omega.len(), 1);
+/// assert!((db.omega[0] - 1.0).abs() < 1e-12);
+/// assert!((db.added_mass.get(2, 2, 0) - 0.6 * 1025.0).abs() < 1e-9);
+/// assert!((db.a_inf.as_ref().unwrap().get(2, 2) - 0.5 * 1025.0).abs() < 1e-9);
+/// # Ok::<(), fdi_io::ReadError>(())
+/// ```
+pub fn parse(text: &str, options: &WamitOptions) -> Result<HydroDatabase, ReadError> {
+    parse_with(text, Context::from_options(options))
+}
+
+/// Extracts ULEN, gravity, depth, NBODY and the version from the text of a `.out` log.
+///
+/// # Errors
+/// [`ReadErrorKind::Syntax`] or [`ReadErrorKind::Invalid`] when a "Length scale", "Gravity" or
+/// "Water depth" line holds no positive finite number.
+pub fn parse_out(text: &str) -> Result<OutInfo, ReadError> {
+    let mut info = OutInfo::default();
+    let mut xbody_lines = 0usize;
+    let mut max_body_number = 0usize;
+    let mut in_results = false;
+    for (line_no, line) in text::lines(text) {
+        if line.contains("Wave period") {
+            in_results = true;
+        }
+        if info.version.is_none()
+            && let Some(pos) = line.find("WAMIT  Version")
+        {
+            info.version =
+                line[pos + "WAMIT  Version".len()..].split_whitespace().next().map(str::to_string);
+        }
+        if info.ulen.is_none()
+            && let Some(v) = value_after(line, "Length scale:")
+        {
+            info.ulen = Some(positive(v, line_no, "length scale")?);
+        }
+        if info.g.is_none()
+            && let Some(v) = value_after(line, "Gravity:")
+        {
+            info.g = Some(positive(v, line_no, "gravity")?);
+        }
+        if info.depth.is_none()
+            && let Some(v) = value_after(line, "Water depth:")
+        {
+            info.depth = Some(if v.eq_ignore_ascii_case("infinite") {
+                None
+            } else {
+                Some(positive(v, line_no, "water depth")?)
+            });
+        }
+        if !in_results && line.trim_start().starts_with("XBODY =") {
+            xbody_lines += 1;
+        }
+        if let Some(v) = value_after(line, "Body number: N=")
+            && let Ok(n) = v.parse::<usize>()
+            && n <= text::MAX_DOFS / 6
+        {
+            max_body_number = max_body_number.max(n);
+        }
+    }
+    let nbody = xbody_lines.max(max_body_number);
+    info.nbody = (nbody > 0).then_some(nbody);
+    Ok(info)
+}
+
+/// Extracts `IPEROUT` (or `IPERIO`) and `NUMHDR` from the text of a `.cfg` file (`KEY=value`
+/// lines; keys are case-insensitive, text after `!` is a comment).
+///
+/// # Errors
+/// [`ReadErrorKind::Syntax`] when one of those keys has a value that is not a small integer.
+pub fn parse_cfg(text: &str) -> Result<CfgInfo, ReadError> {
+    let mut info = CfgInfo::default();
+    let mut iperio = None;
+    for (line_no, line) in text::lines(text) {
+        let line = line.split('!').next().unwrap_or("");
+        let Some((key, value)) = line.split_once('=') else { continue };
+        let key = key.trim().to_ascii_uppercase();
+        if !matches!(key.as_str(), "IPEROUT" | "IPERIO" | "NUMHDR") {
+            continue;
+        }
+        let value = value.split_whitespace().next().unwrap_or("");
+        let parsed: u8 = value.parse().map_err(|_| {
+            ReadError::at(
+                line_no,
+                ReadErrorKind::Syntax {
+                    expected: format!("an integer value of {key}"),
+                    found: format!("`{}`", text::clip(value)),
+                },
+            )
+        })?;
+        match key.as_str() {
+            "IPEROUT" => info.iperout = Some(parsed),
+            "IPERIO" => iperio = Some(parsed),
+            _ => info.numhdr = Some(parsed != 0),
+        }
+    }
+    if info.iperout.is_none() {
+        info.iperout = iperio;
+    }
+    Ok(info)
+}
+
+/// `<root>.<ext>` (or upper-case `<ext>`) beside `path`, when it exists.
+fn sibling(path: &Path, ext: &str) -> Option<PathBuf> {
+    [ext.to_string(), ext.to_ascii_uppercase()]
+        .into_iter()
+        .map(|e| path.with_extension(e))
+        .find(|p| p.is_file())
+}
+
+/// The first token after `label` on `line`.
+fn value_after<'a>(line: &'a str, label: &str) -> Option<&'a str> {
+    let pos = line.find(label)?;
+    line[pos + label.len()..].split_whitespace().next()
+}
+
+fn positive(token: &str, line: usize, what: &str) -> Result<f64, ReadError> {
+    let v = text::number(token, line, what)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ReadError::at(
+            line,
+            ReadErrorKind::Invalid {
+                what: what.into(),
+                detail: format!("{} (must be positive)", text::show(v)),
+            },
+        ))
+    }
+}
+
+/// Settings with where each came from, before the rows are read.
+#[derive(Debug)]
+struct Context {
+    rho: f64,
+    ulen: Option<(f64, &'static str)>,
+    g: Option<(f64, &'static str)>,
+    iperout: Option<(u8, &'static str)>,
+    nbody: Option<(usize, &'static str)>,
+    depth: Option<f64>,
+    depth_known: bool,
+    metadata: Vec<(String, String)>,
+    warnings: Vec<Warning>,
+}
+
+impl Context {
+    fn from_options(options: &WamitOptions) -> Self {
+        Context {
+            rho: options.rho,
+            ulen: options.ulen.map(|v| (v, "option")),
+            g: options.g.map(|v| (v, "option")),
+            iperout: options.iperout.map(|v| (v, "option")),
+            nbody: options.nbody.map(|v| (v, "option")),
+            depth: None,
+            depth_known: false,
+            metadata: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
+
+    fn apply_out(&mut self, out: &OutInfo, options: &WamitOptions) {
+        if let Some(v) = &out.version {
+            self.metadata.push(("wamit_version".into(), v.clone()));
+        }
+        if let Some(l) = out.ulen {
+            match options.ulen {
+                None => self.ulen = Some((l, ".out")),
+                Some(o) if o.to_bits() != l.to_bits() => self.warnings.push(Warning {
+                    line: None,
+                    code: "ulen-overridden".into(),
+                    message: format!(
+                        "the .out gives length scale {}, the option {} was used",
+                        text::show(l),
+                        text::show(o)
+                    ),
+                }),
+                Some(_) => {}
+            }
+        }
+        if let (Some(g), None) = (out.g, options.g) {
+            self.g = Some((g, ".out"));
+        }
+        if let (Some(n), None) = (out.nbody, options.nbody) {
+            self.nbody = Some((n, ".out"));
+        }
+        if let Some(depth) = out.depth {
+            self.depth = depth;
+            self.depth_known = true;
+        }
+    }
+
+    fn apply_cfg(&mut self, cfg: &CfgInfo, options: &WamitOptions) {
+        if let (Some(v), None) = (cfg.iperout, options.iperout) {
+            self.iperout = Some((v, ".cfg"));
+        }
+    }
+}
+
+/// The limit a flag value of the first column stands for: -1 (infinite period, ω = 0) or 0
+/// (zero period, ω = ∞).
+fn limit_flag(per: f64) -> Option<Freq> {
+    // Fortran prints the flags exactly (`-0.100000E+01`, `0.000000E+00`), so exact comparison
+    // is what identifies them.
+    #[allow(clippy::float_cmp)]
+    let flag = if per == -1.0 {
+        Some(Freq::Zero)
+    } else if per == 0.0 {
+        Some(Freq::Infinite)
+    } else {
+        None
+    };
+    flag
+}
+
+/// Row classification by the first column.
+fn classify(per: f64, iperout: u8, line: usize) -> Result<Freq, ReadError> {
+    if let Some(flag) = limit_flag(per) {
+        return Ok(flag);
+    }
+    let (what, unit) = if iperout == 2 { ("frequency", "rad/s") } else { ("period", "s") };
+    if per < 0.0 {
+        return Err(ReadError::at(
+            line,
+            ReadErrorKind::Invalid {
+                what: what.into(),
+                detail: format!(
+                    "{} {unit} (the only negative value allowed is -1, the infinite period)",
+                    text::show(per)
+                ),
+            },
+        ));
+    }
+    let omega = if iperout == 2 { per } else { 2.0 * PI / per };
+    if !omega.is_finite() {
+        return Err(ReadError::at(
+            line,
+            ReadErrorKind::Invalid {
+                what: what.into(),
+                detail: format!("{} {unit} gives no finite frequency", text::show(per)),
+            },
+        ));
+    }
+    Ok(Freq::Finite(omega))
+}
+
+fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> {
+    if !(ctx.rho.is_finite() && ctx.rho > 0.0) {
+        return Err(ReadError::new(ReadErrorKind::Invalid {
+            what: "density".into(),
+            detail: format!("{} kg/m³ (must be positive)", text::show(ctx.rho)),
+        }));
+    }
+    if let Some((l, _)) = ctx.ulen
+        && !(l.is_finite() && l > 0.0)
+    {
+        return Err(ReadError::new(ReadErrorKind::Invalid {
+            what: "length scale".into(),
+            detail: format!("{} m (must be positive)", text::show(l)),
+        }));
+    }
+    let (iperout, iperout_source) = ctx.iperout.unwrap_or((1, "default"));
+    if iperout != 1 && iperout != 2 {
+        let meaning = match iperout {
+            3 => "infinite-depth nondimensional wavenumber KL",
+            4 => "finite-depth nondimensional wavenumber",
+            5 => "wavelength",
+            _ => "not defined by WAMIT",
+        };
+        return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+            "IPEROUT {iperout} ({meaning}; this reader handles 1 = period in s and 2 = frequency in rad/s)"
+        ))));
+    }
+
+    let mut table = LongTable::default();
+    let mut tally = DuplicateTally::default();
+    let mut header: Option<String> = None;
+    let mut seen_row = false;
+    let mut limit_damping = None;
+    for (line_no, line) in text::lines(text) {
+        let mut tokens = [""; 5];
+        let mut n = 0;
+        for token in line.split_whitespace() {
+            if n < tokens.len() {
+                tokens[n] = token;
+            }
+            n += 1;
+        }
+        if n == 0 {
+            continue;
+        }
+        if !seen_row && header.is_none() && text::parse_f64(tokens[0]).is_none() {
+            // NUMHDR=1 writes one text line first.
+            header = Some(text::clip(line));
+            continue;
+        }
+        seen_row = true;
+        let limit = text::parse_f64(tokens[0]).and_then(limit_flag).is_some();
+        if limit && !(4..=5).contains(&n) {
+            return Err(ReadError::at(
+                line_no,
+                ReadErrorKind::Syntax {
+                    expected: "4 columns `PER I J A`".into(),
+                    found: n.to_string(),
+                },
+            ));
+        }
+        if !limit && n != 5 {
+            return Err(ReadError::at(
+                line_no,
+                ReadErrorKind::Syntax {
+                    expected: "5 columns `PER I J A B`".into(),
+                    found: n.to_string(),
+                },
+            ));
+        }
+        let per = text::number(tokens[0], line_no, "PER")?;
+        let freq = classify(per, iperout, line_no)?;
+        let i = text::dof_index(tokens[1], line_no, "I")?;
+        let j = text::dof_index(tokens[2], line_no, "J")?;
+        let a = text::number(tokens[3], line_no, "A")?;
+        let b = if n == 5 { text::number(tokens[4], line_no, "B")? } else { 0.0 };
+        let b = if limit {
+            if b != 0.0 && limit_damping.is_none() {
+                limit_damping = Some(line_no);
+            }
+            0.0
+        } else {
+            b
+        };
+        if let Some(dup) = table.insert(freq, i - 1, j - 1, line_no, a, b) {
+            let what = format!("row PER {} I {i} J {j}", text::show(per));
+            table::duplicate(dup, line_no, &what, a, (!limit).then_some(b), &mut tally)?;
+        }
+    }
+    if table.is_empty() {
+        return Err(ReadError::new(ReadErrorKind::Empty));
+    }
+
+    let max_dof = table.max_dof();
+    let (n_bodies, nbody_source) = match ctx.nbody {
+        Some((n, source)) if n > 0 => (n.min(text::MAX_DOFS / 6), source),
+        _ => (max_dof.div_ceil(6), "indices"),
+    };
+    let n_rigid = 6 * n_bodies;
+    let n_dofs = n_rigid.max(max_dof);
+    let (ulen, ulen_source) = match ctx.ulen {
+        Some(v) => v,
+        None => {
+            ctx.warnings.push(Warning {
+                line: None,
+                code: "ulen-assumed".into(),
+                message: "no .out beside the file and no length-scale option: ULEN = 1 m assumed"
+                    .into(),
+            });
+            (1.0, "assumed")
+        }
+    };
+    if n_dofs > n_rigid && ulen.to_bits() != 1.0f64.to_bits() {
+        return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+            "generalised modes (indices {} to {n_dofs} above 6·NBODY = {n_rigid}) with length scale {} m; \
+             their nondimensionalisation depends on the mode shape, so ULEN must be 1 (as in HydroDyn)",
+            n_rigid + 1,
+            text::show(ulen)
+        ))));
+    }
+    let (g, g_source) = ctx.g.unwrap_or((9.81, "assumed"));
+
+    let mut asm = table.assemble(n_dofs, |i, k| format!("({},{})", i + 1, k + 1))?;
+    // Dimensionalise: A = Ā ρ Lᵏ, B = B̄ ρ ω Lᵏ, k = 3 + rotations among (i, j).
+    let is_rotation = |d: usize| d < n_rigid && d % 6 >= 3;
+    let length_power =
+        |i: usize, k: usize| 3 + i32::from(is_rotation(i)) + i32::from(is_rotation(k));
+    for i in 0..n_dofs {
+        for k in 0..n_dofs {
+            let scale = ctx.rho * ulen.powi(length_power(i, k));
+            for a in asm.added_mass.coupling_mut(i, k) {
+                *a *= scale;
+            }
+            for (b, w) in asm.damping.coupling_mut(i, k).iter_mut().zip(&asm.omega) {
+                *b *= scale * w;
+            }
+            for m in [asm.a_inf.as_mut(), asm.a_zero.as_mut()].into_iter().flatten() {
+                m.set(i, k, m.get(i, k) * scale);
+            }
+        }
+    }
+    let all_finite = asm.added_mass.values.iter().chain(&asm.damping.values).all(|v| v.is_finite())
+        && [&asm.a_inf, &asm.a_zero]
+            .into_iter()
+            .flatten()
+            .all(|m| m.values.iter().all(|v| v.is_finite()));
+    if !all_finite {
+        return Err(ReadError::new(ReadErrorKind::NonFinite {
+            what: "coefficients after dimensionalisation".into(),
+            value: "overflow".into(),
+        }));
+    }
+
+    let mut warnings = ctx.warnings;
+    warnings.extend(tally.warning());
+    if let Some(line) = limit_damping {
+        warnings.push(Warning {
+            line: Some(line),
+            code: "limit-damping-ignored".into(),
+            message: "a PER = -1 or 0 row has a nonzero fifth column; damping at ω = 0 and ω = ∞ is taken as 0".into(),
+        });
+    }
+    warnings.append(&mut asm.warnings);
+
+    let mut metadata = vec![
+        ("rho".to_string(), text::show(ctx.rho)),
+        ("ulen".into(), text::show(ulen)),
+        ("ulen_source".into(), ulen_source.into()),
+        ("g_source".into(), g_source.into()),
+        ("iperout".into(), iperout.to_string()),
+        ("iperout_source".into(), iperout_source.into()),
+        ("nbody".into(), n_bodies.to_string()),
+        ("nbody_source".into(), nbody_source.into()),
+    ];
+    if n_dofs > n_rigid {
+        metadata.push(("generalised_modes".into(), (n_dofs - n_rigid).to_string()));
+    }
+    if !ctx.depth_known {
+        metadata.push(("depth_source".into(), "unknown (no .out)".into()));
+    }
+    if let Some(h) = header {
+        metadata.push(("header".into(), h));
+    }
+    metadata.append(&mut ctx.metadata);
+
+    Ok(HydroDatabase {
+        omega: asm.omega,
+        added_mass: asm.added_mass,
+        damping: asm.damping,
+        a_inf: asm.a_inf,
+        a_zero: asm.a_zero,
+        rho: ctx.rho,
+        g,
+        depth: ctx.depth,
+        forward_speed: 0.0,
+        bodies: (1..=n_bodies).map(|b| format!("Body {b}")).collect(),
+        dof_labels: HydroDatabase::dof_labels_for_bodies(n_bodies, n_dofs),
+        has_data: asm.has_data,
+        source: Source { path: None, format: Format::Wamit, metadata },
+        warnings,
+    })
+}

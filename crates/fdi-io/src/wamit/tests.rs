@@ -1,0 +1,391 @@
+//! Tests of the WAMIT `.1` reader: one inline snippet per quirk, the hand-written fixtures in
+//! `tests/data/wamit/`, and the real MSS FPSO when `../shared/data` is present.
+
+use std::path::{Path, PathBuf};
+
+use super::*;
+
+const RHO: f64 = 1025.0;
+
+fn ok(text: &str) -> HydroDatabase {
+    parse(text, &WamitOptions::default()).unwrap()
+}
+
+fn err(text: &str) -> String {
+    parse(text, &WamitOptions::default()).unwrap_err().to_string()
+}
+
+fn close(got: f64, want: f64) -> bool {
+    (got - want).abs() <= 1e-12 * want.abs().max(1e-300)
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/wamit").join(name)
+}
+
+fn codes(db: &HydroDatabase) -> Vec<&str> {
+    db.warnings.iter().map(|w| w.code.as_str()).collect()
+}
+
+#[test]
+fn limits_and_one_period() {
+    let db = ok(
+        " -0.100000E+01     3     3  2.0E+00\n  0.000000E+00     3     3  1.0E+00\n  0.200000E+01     3     3  1.5E+00  3.0E-01\n",
+    );
+    assert_eq!(db.n_dofs(), 6);
+    assert_eq!(db.omega.len(), 1);
+    assert!(close(db.omega[0], PI));
+    assert!(close(db.added_mass.get(2, 2, 0), 1.5 * RHO));
+    // B = B̄ ρ ω L³
+    assert!(close(db.damping.get(2, 2, 0), 0.3 * RHO * PI));
+    assert!(close(db.a_zero.as_ref().unwrap().get(2, 2), 2.0 * RHO));
+    assert!(close(db.a_inf.as_ref().unwrap().get(2, 2), 1.0 * RHO));
+    assert!(db.coupling_has_data(2, 2));
+    assert!(!db.coupling_has_data(0, 0));
+    assert_eq!(db.added_mass.get(0, 0, 0), 0.0);
+    assert_eq!(db.rho, RHO);
+    assert_eq!(codes(&db), ["ulen-assumed"]);
+    assert_eq!(db.dof_labels, ["Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw"]);
+}
+
+#[test]
+fn length_scale_exponents() {
+    // k = 3 translation-translation, 4 mixed, 5 rotation-rotation.
+    let text = "1.0 1 1 1.0 1.0\n1.0 1 5 1.0 1.0\n1.0 5 1 1.0 1.0\n1.0 4 6 1.0 1.0\n";
+    let options = WamitOptions { ulen: Some(2.0), rho: 1000.0, ..WamitOptions::default() };
+    let db = parse(text, &options).unwrap();
+    let w = 2.0 * PI;
+    assert!(close(db.added_mass.get(0, 0, 0), 1000.0 * 8.0));
+    assert!(close(db.added_mass.get(0, 4, 0), 1000.0 * 16.0));
+    assert!(close(db.added_mass.get(4, 0, 0), 1000.0 * 16.0));
+    assert!(close(db.added_mass.get(3, 5, 0), 1000.0 * 32.0));
+    assert!(close(db.damping.get(3, 5, 0), 1000.0 * 32.0 * w));
+    assert_eq!(db.rho, 1000.0);
+    assert!(codes(&db).is_empty());
+    assert!(db.source.metadata.contains(&("ulen_source".into(), "option".into())));
+}
+
+#[test]
+fn fortran_d_exponents_tabs_crlf_and_blank_lines() {
+    let db = ok("\r\n -1.0D+00\t1\t1\t2.0D+03\r\n\r\n\t 1.0D+00\t1\t1\t1.5D+03\t2.0D-01 \r\n\r\n");
+    assert!(close(db.added_mass.get(0, 0, 0), 1.5e3 * RHO));
+    assert!(close(db.a_zero.as_ref().unwrap().get(0, 0), 2.0e3 * RHO));
+    assert!(db.a_inf.is_none());
+}
+
+#[test]
+fn rows_in_any_order_are_sorted_by_omega() {
+    let db = ok(
+        "2.0 1 1 2.0 0.2\n1.0 1 1 1.0 0.1\n4.0 1 1 4.0 0.4\n1.0 2 2 1.5 0.1\n4.0 2 2 4.5 0.4\n2.0 2 2 2.5 0.2\n",
+    );
+    let want = [2.0 * PI / 4.0, 2.0 * PI / 2.0, 2.0 * PI];
+    assert_eq!(db.omega.len(), 3);
+    assert!(db.omega.iter().zip(want).all(|(&g, w)| close(g, w)));
+    assert_eq!(db.added_mass.coupling(0, 0), [4.0 * RHO, 2.0 * RHO, RHO]);
+    assert_eq!(db.added_mass.coupling(1, 1), [4.5 * RHO, 2.5 * RHO, 1.5 * RHO]);
+}
+
+#[test]
+fn partially_missing_pair_is_zero_with_warning() {
+    let db = ok("1.0 1 1 1.0 0.1\n1.0 3 3 1.0 0.1\n2.0 1 1 2.0 0.2\n");
+    assert_eq!(db.added_mass.coupling(2, 2), [0.0, RHO]);
+    let w = db.warnings.iter().find(|w| w.code == "missing-rows").unwrap();
+    assert_eq!(
+        w.message,
+        "couplings present at only some frequencies, set to 0 at the others: (3,3) at 1 of 2"
+    );
+}
+
+#[test]
+fn column_count_errors_name_the_line() {
+    assert_eq!(
+        err("1.0 1 1 1.0 0.1\n\n1.0 1 2\n"),
+        "line 3: expected 5 columns `PER I J A B`, found 3"
+    );
+    assert_eq!(err("1.0 1 1 1.0\n"), "line 1: expected 5 columns `PER I J A B`, found 4");
+    assert_eq!(err("1.0 1 1 1.0 0.1 7\n"), "line 1: expected 5 columns `PER I J A B`, found 6");
+    assert_eq!(err("-1.0 1 1\n"), "line 1: expected 4 columns `PER I J A`, found 3");
+}
+
+#[test]
+fn bad_values_are_errors() {
+    assert_eq!(err("1.0 1 1 NaN 0.1\n"), "line 1: non-finite value NaN in A");
+    assert_eq!(err("1.0 1 1 1.0 -inf\n"), "line 1: non-finite value -inf in B");
+    assert_eq!(
+        err("1.0 1 1 1.0 0.1\n1.0 1 x 1.0 0.1\n"),
+        "line 2: expected an integer DOF index (J), found `x`"
+    );
+    assert_eq!(err("1.0 0 1 1.0 0.1\n"), "line 1: invalid DOF index I: 0 (indices start at 1)");
+    assert_eq!(err("1.0 1 1 1,5 0.1\n"), "line 1: expected a number (A), found `1,5`");
+    assert_eq!(
+        err("1.0 1 1 1.0 0.1\n-2.0 1 1 1.0 0.1\n"),
+        "line 2: invalid period: -2 s (the only negative value allowed is -1, the infinite period)"
+    );
+    assert_eq!(err(""), "the file is empty");
+    assert_eq!(err("\n \r\n\t\n"), "the file is empty");
+}
+
+#[test]
+fn duplicate_rows() {
+    assert_eq!(
+        err("1.0 1 1 1.0 0.1\n2.0 1 1 1.0 0.1\n1.0 1 1 1.0 0.2\n"),
+        "line 3: inconsistent data: row PER 1 I 1 J 1 repeats line 1 with different values (A 1 B 0.1 there, A 1 B 0.2 here)"
+    );
+    assert_eq!(
+        err("-1.0 1 1 1.0\n-1.0 1 1 2.0\n"),
+        "line 2: inconsistent data: row PER -1 I 1 J 1 repeats line 1 with different values (A 1 there, A 2 here)"
+    );
+    let db = ok("1.0 1 1 1.0 0.1\n1.0 1 1 1.0 0.1\n0.1E+01 1 1 0.1E+01 0.1\n");
+    let w = db.warnings.iter().find(|w| w.code == "duplicate-row").unwrap();
+    assert_eq!(w.line, Some(2));
+    assert_eq!(
+        w.message,
+        "2 row(s) repeat an earlier row with identical values and were ignored (first: line 2 repeats line 1)"
+    );
+    assert_eq!(db.omega.len(), 1);
+}
+
+#[test]
+fn limit_rows_with_five_columns_drop_the_damping() {
+    let db = ok("-1.0 1 1 2.0 0.0\n0.0 1 1 1.0 0.5\n1.0 1 1 1.5 0.1\n");
+    assert!(close(db.a_inf.as_ref().unwrap().get(0, 0), RHO));
+    let w = db.warnings.iter().find(|w| w.code == "limit-damping-ignored").unwrap();
+    assert_eq!(w.line, Some(2));
+}
+
+#[test]
+fn iperout_two_reads_omega() {
+    let options = WamitOptions { iperout: Some(2), ..WamitOptions::default() };
+    let db = parse("-1 1 1 2.0\n0 1 1 1.0\n3.0 1 1 1.5 0.1\n0.5 1 1 1.7 0.2\n", &options).unwrap();
+    assert_eq!(db.omega, [0.5, 3.0]);
+    assert!(close(db.damping.get(0, 0, 0), 0.2 * RHO * 0.5));
+    assert!(close(db.a_zero.as_ref().unwrap().get(0, 0), 2.0 * RHO));
+    let e = parse("1.0 1 1 1.0 0.1\n-0.5 1 1 1.0 0.1\n", &options).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "line 2: invalid frequency: -0.5 rad/s (the only negative value allowed is -1, the infinite period)"
+    );
+}
+
+#[test]
+fn other_iperout_values_are_unsupported() {
+    let options = WamitOptions { iperout: Some(3), ..WamitOptions::default() };
+    assert_eq!(
+        parse("1.0 1 1 1.0 0.1\n", &options).unwrap_err().to_string(),
+        "unsupported: IPEROUT 3 (infinite-depth nondimensional wavenumber KL; this reader handles 1 = period in s and 2 = frequency in rad/s)"
+    );
+}
+
+#[test]
+fn header_line_is_skipped() {
+    let db = ok(" WAMIT  .1 file  NUMHDR=1\n1.0 1 1 1.0 0.1\n");
+    assert_eq!(db.omega.len(), 1);
+    assert!(db.source.metadata.contains(&("header".into(), "WAMIT  .1 file  NUMHDR=1".into())));
+    assert_eq!(err("text\nmore text\n"), "line 2: expected 5 columns `PER I J A B`, found 2");
+}
+
+#[test]
+fn generalised_modes() {
+    let text = "1.0 1 1 1.0 0.1\n1.0 7 7 2.0 0.2\n1.0 5 7 3.0 0.3\n";
+    let one_body = WamitOptions { nbody: Some(1), ulen: Some(1.0), ..WamitOptions::default() };
+    let db = parse(text, &one_body).unwrap();
+    assert_eq!(db.n_dofs(), 7);
+    assert_eq!(db.dof_labels[6], "Mode7");
+    assert_eq!(db.bodies, ["Body 1"]);
+    assert!(close(db.added_mass.get(6, 6, 0), 2.0 * RHO));
+    assert!(db.source.metadata.contains(&("generalised_modes".into(), "1".into())));
+    let scaled = WamitOptions { ulen: Some(2.0), ..one_body.clone() };
+    assert_eq!(
+        parse(text, &scaled).unwrap_err().to_string(),
+        "unsupported: generalised modes (indices 7 to 7 above 6·NBODY = 6) with length scale 2 m; \
+         their nondimensionalisation depends on the mode shape, so ULEN must be 1 (as in HydroDyn)"
+    );
+    // Without NBODY, index 7 is the surge of a second body.
+    let db = parse(text, &WamitOptions::default()).unwrap();
+    assert_eq!(db.n_dofs(), 12);
+    assert_eq!(db.dof_labels[6], "Body 2__Surge");
+}
+
+#[test]
+fn bad_options_are_errors() {
+    let options = WamitOptions { rho: -1.0, ..WamitOptions::default() };
+    assert_eq!(
+        parse("1 1 1 1 1\n", &options).unwrap_err().to_string(),
+        "invalid density: -1 kg/m³ (must be positive)"
+    );
+    let options = WamitOptions { ulen: Some(0.0), ..WamitOptions::default() };
+    assert_eq!(
+        parse("1 1 1 1 1\n", &options).unwrap_err().to_string(),
+        "invalid length scale: 0 m (must be positive)"
+    );
+}
+
+#[test]
+fn huge_indices_do_not_allocate() {
+    assert_eq!(
+        err("1.0 1000000 1 1.0 0.1\n"),
+        "line 1: invalid DOF index I: 1000000 exceeds the supported maximum 1000"
+    );
+    let many: String = (1..=200).map(|p| format!("{p}.0 1000 1000 1.0 0.1\n")).collect();
+    assert_eq!(
+        err(&many),
+        "unsupported: 1002 × 1002 couplings × 200 frequencies exceed the limit of 16777216 values"
+    );
+}
+
+#[test]
+fn out_and_cfg_snippets() {
+    let out = parse_out(" Gravity:     9.81000                Length scale:        1.00000\n Water depth:        infinite\n XBODY =    0.0000 YBODY =    0.0000\n").unwrap();
+    assert_eq!(
+        out,
+        OutInfo {
+            ulen: Some(1.0),
+            g: Some(9.81),
+            depth: Some(None),
+            nbody: Some(1),
+            version: None
+        }
+    );
+    assert_eq!(
+        parse_out(" Gravity:     9.81000                Length scale:       -3.0\n")
+            .unwrap_err()
+            .to_string(),
+        "line 1: invalid length scale: -3 (must be positive)"
+    );
+    assert_eq!(
+        parse_cfg("IPERIO=1\nipErout = 2 ! omega\n").unwrap(),
+        CfgInfo { iperout: Some(2), numhdr: None }
+    );
+    assert_eq!(
+        parse_cfg("IPERIO=1\r\nNUMHDR=1\r\n").unwrap(),
+        CfgInfo { iperout: Some(1), numhdr: Some(true) }
+    );
+    assert_eq!(
+        parse_cfg("IPEROUT=x\n").unwrap_err().to_string(),
+        "line 1: expected an integer value of IPEROUT, found `x`"
+    );
+}
+
+#[test]
+fn two_body_fixture_with_out() {
+    let db = read(&fixture("twobody.1"), &WamitOptions::default()).unwrap();
+    assert_eq!(db.n_dofs(), 12);
+    assert_eq!(db.bodies, ["Body 1", "Body 2"]);
+    assert_eq!(db.dof_labels[8], "Body 2__Heave");
+    assert_eq!(db.g, 9.80665);
+    assert_eq!(db.depth, Some(50.0));
+    assert!(codes(&db).is_empty(), "{:?}", db.warnings);
+    let l: f64 = 2.0;
+    // Periods 3.14159 s and 6.28319 s -> ascending omega.
+    let w = [2.0 * PI / 6.28319, 2.0 * PI / 3.14159];
+    assert!(db.omega.iter().zip(w).all(|(&g, w)| close(g, w)));
+    assert!(close(db.added_mass.get(0, 0, 0), 0.9 * RHO * l.powi(3)));
+    assert!(close(db.added_mass.get(2, 8, 1), 0.3 * RHO * l.powi(3)));
+    assert!(close(db.damping.get(8, 2, 1), 0.1 * RHO * w[1] * l.powi(3)));
+    assert!(close(db.added_mass.get(4, 4, 0), 2.8 * RHO * l.powi(5)));
+    assert!(close(db.added_mass.get(2, 4, 0), 0.35 * RHO * l.powi(4)));
+    assert!(close(db.a_zero.as_ref().unwrap().get(4, 4), 3.0 * RHO * l.powi(5)));
+    assert!(close(db.a_inf.as_ref().unwrap().get(2, 8), 0.25 * RHO * l.powi(3)));
+    assert!(!db.coupling_has_data(4, 2));
+    let meta = &db.source.metadata;
+    for (k, v) in [
+        ("ulen", "2"),
+        ("ulen_source", ".out"),
+        ("nbody", "2"),
+        ("nbody_source", ".out"),
+        ("wamit_version", "7.062"),
+    ] {
+        assert!(meta.contains(&(k.to_string(), v.to_string())), "{k} = {v} in {meta:?}");
+    }
+    // An option overrides the .out, with a warning.
+    let db =
+        read(&fixture("twobody.1"), &WamitOptions { ulen: Some(1.0), ..WamitOptions::default() })
+            .unwrap();
+    assert!(close(db.added_mass.get(4, 4, 0), 2.8 * RHO));
+    assert_eq!(codes(&db), ["ulen-overridden"]);
+}
+
+#[test]
+fn iperout_from_cfg_fixture() {
+    let db = read(&fixture("omega.1"), &WamitOptions::default()).unwrap();
+    assert_eq!(db.omega, [0.5, 1.0, 1.5]);
+    assert!(close(db.damping.get(0, 0, 2), 0.4 * RHO * 1.5));
+    assert!(db.source.metadata.contains(&("iperout_source".into(), ".cfg".into())));
+    // The option wins over the .cfg.
+    let db =
+        read(&fixture("omega.1"), &WamitOptions { iperout: Some(1), ..WamitOptions::default() })
+            .unwrap();
+    assert!(close(db.omega[0], 2.0 * PI / 1.5));
+}
+
+#[test]
+fn descending_fixture_with_missing_pairs() {
+    let db = read(&fixture("descending.1"), &WamitOptions::default()).unwrap();
+    assert_eq!(db.omega.len(), 3);
+    assert!(db.omega.windows(2).all(|w| w[0] < w[1]));
+    assert!(close(db.omega[0], 2.0 * PI / 125.664));
+    assert_eq!(db.added_mass.coupling(0, 4), [0.9 * RHO, 0.7 * RHO, 0.0]);
+    assert!(!db.coupling_has_data(1, 1));
+    assert_eq!(codes(&db), ["ulen-assumed", "missing-rows"]);
+    assert!(db.source.path.as_deref().unwrap().ends_with("descending.1"));
+}
+
+#[test]
+fn read_names_the_path() {
+    let e = read(&fixture("missing.1"), &WamitOptions::default()).unwrap_err();
+    assert!(e.to_string().starts_with(&format!("{}: ", fixture("missing.1").display())), "{e}");
+    let e = read(&fixture("omega.cfg"), &WamitOptions::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!("{}:2: expected 5 columns `PER I J A B`, found 1", fixture("omega.cfg").display())
+    );
+}
+
+/// The real MSS FPSO against the MSS `vessel` struct of the same run (z-down axes).
+#[test]
+fn real_fpso_matches_mss() {
+    let data = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
+    if !data.join("wamit-fpso/fpso.1").is_file() {
+        return;
+    }
+    let db = read(&data.join("wamit-fpso/fpso.1"), &WamitOptions::default()).unwrap();
+    assert_eq!(db.n_dofs(), 6);
+    assert_eq!(db.n_freqs(), 58);
+    assert!(db.warnings.is_empty(), "{:?}", db.warnings);
+    assert_eq!(db.depth, None);
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(data.join("mss-fpso-demo/fpso.json")).unwrap(),
+    )
+    .unwrap();
+    let freqs: Vec<f64> = serde_json::from_value(json["freqs"].clone()).unwrap();
+    let a: Vec<Vec<Vec<f64>>> = serde_json::from_value(json["A"].clone()).unwrap();
+    let b: Vec<Vec<Vec<f64>>> = serde_json::from_value(json["B"].clone()).unwrap();
+    let a_inf: Vec<Vec<f64>> = serde_json::from_value(json["Ainf"].clone()).unwrap();
+    assert_eq!(freqs.len(), 59);
+    let t = [1.0, -1.0, -1.0, 1.0, -1.0, -1.0];
+    let rel = |got: f64, want: f64| (got - want).abs() <= 1e-6 * want.abs().max(1e-9);
+    let mut checked = 0;
+    for f in 0..58 {
+        assert!(rel(db.omega[f], freqs[f + 1]), "omega[{f}]");
+        for i in 0..6 {
+            for k in 0..6 {
+                let s = t[i] * t[k];
+                assert!(rel(db.added_mass.get(i, k, f) * s, a[i][k][f + 1]), "A({i},{k}) at {f}");
+                assert!(rel(db.damping.get(i, k, f) * s, b[i][k][f + 1]), "B({i},{k}) at {f}");
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 58 * 36);
+    for i in 0..6 {
+        for k in 0..6 {
+            let s = t[i] * t[k];
+            assert!(rel(db.a_inf.as_ref().unwrap().get(i, k) * s, a_inf[i][k]), "Ainf({i},{k})");
+            assert!(rel(db.a_zero.as_ref().unwrap().get(i, k) * s, a[i][k][0]), "A0({i},{k})");
+        }
+    }
+    // Spot values: heave-heave and heave-pitch at the first frequency (A̅33 = 1.675587E+05 at
+    // PER = 1.05 s, so A33 = 1.675587E+05 * 1025 kg).
+    assert!(rel(db.added_mass.get(2, 2, 57), 1.675587e5 * RHO));
+    assert!(rel(db.added_mass.get(2, 4, 57), -3.683649e4 * RHO));
+}
