@@ -4,6 +4,7 @@
 //! [`HydroDatabase`] (dimensional SI, ascending frequencies, `(force, motion)` index order).
 //! Errors are [`ReadError`]s that name the file and the line.
 
+pub mod capytaine;
 pub mod database;
 pub mod error;
 mod table;
