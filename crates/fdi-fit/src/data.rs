@@ -38,7 +38,9 @@ pub enum DataError {
         value: f64,
     },
     /// Frequencies are not strictly increasing.
-    #[error("frequencies must be strictly increasing: index {index} has {value} rad/s after {previous} rad/s")]
+    #[error(
+        "frequencies must be strictly increasing: index {index} has {value} rad/s after {previous} rad/s"
+    )]
     NotIncreasing {
         /// Sample index (0-based) of the first offending frequency.
         index: usize,
@@ -78,7 +80,11 @@ impl FrequencyResponse {
             return Err(DataError::Empty);
         }
         if response.len() != omega.len() {
-            return Err(DataError::LengthMismatch { what: "response", got: response.len(), expected: omega.len() });
+            return Err(DataError::LengthMismatch {
+                what: "response",
+                got: response.len(),
+                expected: omega.len(),
+            });
         }
         for (index, &w) in omega.iter().enumerate() {
             if !w.is_finite() {
@@ -88,7 +94,11 @@ impl FrequencyResponse {
                 return Err(DataError::NotPositive { index, value: w });
             }
             if index > 0 && w <= omega[index - 1] {
-                return Err(DataError::NotIncreasing { index, value: w, previous: omega[index - 1] });
+                return Err(DataError::NotIncreasing {
+                    index,
+                    value: w,
+                    previous: omega[index - 1],
+                });
             }
         }
         for (index, h) in response.iter().enumerate() {
@@ -108,7 +118,11 @@ impl FrequencyResponse {
     /// [`DataError::LengthMismatch`], [`DataError::NonFinite`] or [`DataError::BadWeight`].
     pub fn with_weights(mut self, weights: Vec<f64>) -> Result<Self, DataError> {
         if weights.len() != self.omega.len() {
-            return Err(DataError::LengthMismatch { what: "weights", got: weights.len(), expected: self.omega.len() });
+            return Err(DataError::LengthMismatch {
+                what: "weights",
+                got: weights.len(),
+                expected: self.omega.len(),
+            });
         }
         for (index, &w) in weights.iter().enumerate() {
             if !w.is_finite() {

@@ -9,8 +9,8 @@ use faer::Mat;
 use num_complex::Complex64;
 
 use crate::{
-    FitError, FitOptions, FitReport, FrequencyResponse, Method, Polynomial, RationalFunction, Stability,
-    Termination, lstsq,
+    FitError, FitOptions, FitReport, FrequencyResponse, Method, Polynomial, RationalFunction,
+    Stability, Termination, lstsq,
 };
 
 /// Fits `P(s)/Q(s)` to `data` as `options` specify.
@@ -37,9 +37,15 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
             run = alt;
         }
     }
-    let SkRun { best, mut history, mut iterations, mut termination, last_condition, rank_deficient } = run;
+    let SkRun {
+        best,
+        mut history,
+        mut iterations,
+        mut termination,
+        last_condition,
+        rank_deficient,
+    } = run;
     let mut best = best;
-
 
     let n_reflected = best.reflected;
 
@@ -96,57 +102,82 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
         Method::Levy => 1,
         _ => options.max_iterations.max(1),
     };
+    // Each iterate is judged by its true output error with the output-error-optimal numerator for
+    // its denominator (SK's own numerator carries the linearisation's bias).
     let judge = |q: Polynomial, fallback: Option<Polynomial>| -> Result<Candidate, FitError> {
-        // Each iterate is judged by its true output error with the output-error-optimal numerator
-        // for its denominator (SK's own numerator carries the linearisation's bias). With
-        // stability enforced it is judged after reflection, which leaves |Q(jω)| and so the SK
-        // weights unchanged; the accepted iterate is therefore always stable.
-        let (q, reflected) = match options.stability {
-            Stability::Enforce => q.reflect_unstable_roots()?,
-            Stability::Ignore => (q, 0),
-        };
-        let p = ctx.numerator_for(&q, m, z).or(fallback).ok_or(FitError::Breakdown { iteration: 0 })?;
+        let p =
+            ctx.numerator_for(&q, m, z).or(fallback).ok_or(FitError::Breakdown { iteration: 0 })?;
+        Ok(ctx.candidate(q, p))
+    };
+    // What may be returned: the iterate itself if stable (or if stability is not enforced), else
+    // its reflection with a refitted numerator. The SK trajectory itself is not reflected:
+    // unstable transients are normal in SK, and reflecting them derails it.
+    let admissible = |c: &Candidate| -> Result<Candidate, FitError> {
+        if options.stability == Stability::Ignore {
+            return Ok(c.clone());
+        }
+        let (q, reflected) = c.q.reflect_unstable_roots()?;
+        if reflected == 0 {
+            return Ok(c.clone());
+        }
+        let p = ctx.numerator_for(&q, m, z).ok_or(FitError::Breakdown { iteration: 0 })?;
         Ok(Candidate { reflected, ..ctx.candidate(q, p) })
     };
+    let floor =
+        |c: &Candidate, b: &Candidate| c.cost <= b.cost * (1.0 + 1e-9) || c.cost.sqrt() <= 1e-13;
+    // `cur` drives the SK weights, `lowest` is the lowest output error on the trajectory, and
+    // `best` the lowest admissible one.
     let mut cur: Option<Candidate> = None;
+    let mut lowest: Option<Candidate> = None;
+    let mut best: Option<Candidate> = None;
+    let mut misses = 0;
     for it in 1..=sk_iterations {
-        let sol = ctx.linear_step(n, m, z, &weights).ok_or(FitError::Breakdown { iteration: it })?;
+        let sol =
+            ctx.linear_step(n, m, z, &weights).ok_or(FitError::Breakdown { iteration: it })?;
         iterations = it;
         last_condition = sol.condition;
         rank_deficient = sol.rank_deficient;
         let mut cand = judge(sol.q.clone(), Some(sol.p))?;
-        if let Some(prev) = &cur
-            && !(cand.cost <= prev.cost * (1.0 + 1e-9) || cand.cost.sqrt() <= 1e-13)
+        if let (Some(prev), Some(low)) = (&cur, &lowest)
+            && !floor(&cand, low)
         {
-            // Safeguard: the plain SK step raised the output error (SK is not a descent method
-            // and can drift away under noise). Try shorter steps along the change of the
-            // denominator; if none helps, stop with the best iterate.
+            // Safeguard: the plain SK step did not lower the output error (SK is not a descent
+            // method and can drift under noise). Try shorter steps along the change of the
+            // denominator; if none helps, go on with the plain step, and stop after five
+            // iterations without progress.
             let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
-            let mut accepted = None;
             for alpha in [0.5, 0.25, 0.125] {
                 let qa: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + alpha * (b - a)).collect();
                 let c = judge(Polynomial::new(qa), None)?;
-                if c.cost < prev.cost {
-                    accepted = Some(c);
-                    break;
-                }
-            }
-            match accepted {
-                Some(c) => cand = c,
-                None => {
-                    termination = Termination::Stalled;
+                if c.cost < low.cost {
+                    cand = c;
                     break;
                 }
             }
         }
+        let adm = admissible(&cand)?;
+        if best.as_ref().is_none_or(|b| adm.cost < b.cost) {
+            best = Some(adm);
+        }
+        let improved = lowest.as_ref().is_none_or(|l| floor(&cand, l));
         history.push(cand.cost.sqrt());
         let change = cur.as_ref().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
         for (d, s) in weights.iter_mut().zip(&ctx.s) {
             *d = cand.q.eval_complex(*s).norm();
         }
+        if improved {
+            lowest = Some(cand.clone());
+            misses = 0;
+        } else {
+            misses += 1;
+        }
         cur = Some(cand);
         if change.is_some_and(|c| c <= options.rel_tolerance) {
             termination = Termination::Converged;
+            break;
+        }
+        if misses >= 5 {
+            termination = Termination::Stalled;
             break;
         }
         if it == sk_iterations && options.method != Method::Levy {
@@ -158,7 +189,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
             break;
         }
     }
-    let best = cur.ok_or(FitError::Breakdown { iteration: 1 })?;
+    let best = best.ok_or(FitError::Breakdown { iteration: 1 })?;
     Ok(SkRun { best, history, iterations, termination, last_condition, rank_deficient })
 }
 
@@ -189,7 +220,9 @@ pub fn fit_numerator(
     let n = den.degree().unwrap_or(0);
     // Scaled denominator Q̃(s̃) = Q(ω₀ s̃) / ω₀ⁿ (leading coefficient kept as given).
     let q = den.scale_variable(ctx.w0).scale(ctx.w0.powi(-(n as i32)));
-    let p = ctx.numerator_for(&q, num_degree, zeros_at_origin).ok_or(FitError::Breakdown { iteration: 1 })?;
+    let p = ctx
+        .numerator_for(&q, num_degree, zeros_at_origin)
+        .ok_or(FitError::Breakdown { iteration: 1 })?;
     Ok(ctx.unscale_num(&p, n))
 }
 
@@ -284,7 +317,8 @@ impl Ctx {
     fn spread_pole_weights(&self, n: usize) -> Vec<f64> {
         let (lo, hi) = (self.s[0].im, self.s[self.len() - 1].im);
         let pairs = n / 2;
-        let mut q = if n % 2 == 1 { Polynomial::new(vec![1.0, 1.0]) } else { Polynomial::constant(1.0) };
+        let mut q =
+            if n % 2 == 1 { Polynomial::new(vec![1.0, 1.0]) } else { Polynomial::constant(1.0) };
         for k in 0..pairs {
             let t = if pairs > 1 { k as f64 / (pairs - 1) as f64 } else { 0.5 };
             let beta = lo * (hi / lo).powf(t);
@@ -434,8 +468,8 @@ impl Ctx {
                 }
                 let Some(sol) = lstsq::solve(aug, &rhs) else { break };
                 let mut q = cur.q.padded(n + 1);
-                for k in 0..n {
-                    q[k] += sol.x[k];
+                for (qk, dk) in q.iter_mut().zip(&sol.x[..n]) {
+                    *qk += dk;
                 }
                 q[n] = 1.0;
                 let mut p = cur.p.padded(m + 1);

@@ -187,7 +187,9 @@ pub enum FitError {
     #[error(transparent)]
     Data(#[from] DataError),
     /// Fewer real equations (two per frequency) than parameters.
-    #[error("too few frequencies: {got} samples give {equations} real equations, {needed} parameters need at least as many")]
+    #[error(
+        "too few frequencies: {got} samples give {equations} real equations, {needed} parameters need at least as many"
+    )]
     TooFewSamples {
         /// Number of parameters.
         needed: usize,

@@ -62,7 +62,7 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Solution> {
     let svd = a.thin_svd().ok()?;
     let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
     let smax = s[0];
-    if !(smax > 0.0) || !smax.is_finite() {
+    if smax.is_nan() || smax <= 0.0 || smax.is_infinite() {
         return None;
     }
     let mut x = vec![0.0; cols];
@@ -87,6 +87,7 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Solution> {
     for (xj, s) in x.iter_mut().zip(&scale) {
         *xj *= s;
     }
-    let condition = if rank == cols { smax / smin } else { smax / s[cols - 1].max(f64::MIN_POSITIVE) };
+    let condition =
+        if rank == cols { smax / smin } else { smax / s[cols - 1].max(f64::MIN_POSITIVE) };
     x.iter().all(|v| v.is_finite()).then_some(Solution { x, condition, rank })
 }

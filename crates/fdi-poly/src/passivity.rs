@@ -69,17 +69,27 @@ pub fn negative_bands_in_squared(f: &Polynomial) -> Result<Vec<(f64, f64)>, Poly
     let mut edges = vec![0.0];
     edges.extend(xs);
     let mut bands: Vec<(f64, f64)> = Vec::new();
+    let mut prev_negative = false;
     for idx in 0..edges.len() {
         let lo = edges[idx];
         let hi = edges.get(idx + 1).copied().unwrap_or(f64::INFINITY);
-        let mid = if hi.is_finite() { 0.5 * (lo + hi) } else if lo > 0.0 { 2.0 * lo } else { 1.0 };
-        if is_negative(f, mid, hi.is_infinite()) {
+        let mid = if hi.is_finite() {
+            0.5 * (lo + hi)
+        } else if lo > 0.0 {
+            2.0 * lo
+        } else {
+            1.0
+        };
+        let negative = is_negative(f, mid, hi.is_infinite());
+        if negative {
             let (wlo, whi) = (lo.sqrt(), hi.sqrt());
+            // A candidate root between two negative intervals is not a sign change: merge.
             match bands.last_mut() {
-                Some(last) if last.1 == wlo => last.1 = whi,
+                Some(last) if prev_negative => last.1 = whi,
                 _ => bands.push((wlo, whi)),
             }
         }
+        prev_negative = negative;
     }
     Ok(bands)
 }

@@ -61,7 +61,11 @@ impl Polynomial {
     ///
     /// Panics if the polynomial has more than `len` coefficients.
     pub fn padded(&self, len: usize) -> Vec<f64> {
-        assert!(self.coeffs.len() <= len, "polynomial of degree {:?} does not fit in {len}", self.degree());
+        assert!(
+            self.coeffs.len() <= len,
+            "polynomial of degree {:?} does not fit in {len}",
+            self.degree()
+        );
         let mut v = self.coeffs.clone();
         v.resize(len, 0.0);
         v
@@ -89,7 +93,11 @@ impl Polynomial {
 
     /// Multiplicity of the root at `s = 0` (number of leading zero coefficients); 0 for the zero polynomial.
     pub fn zeros_at_origin(&self) -> usize {
-        self.coeffs.iter().take_while(|&&c| c == 0.0).count().min(self.coeffs.len().saturating_sub(1))
+        self.coeffs
+            .iter()
+            .take_while(|&&c| c == 0.0)
+            .count()
+            .min(self.coeffs.len().saturating_sub(1))
     }
 
     /// Checks that every coefficient is finite.
@@ -129,7 +137,9 @@ impl Polynomial {
 
     /// The derivative `dp/ds`.
     pub fn derivative(&self) -> Self {
-        Polynomial::new(self.coeffs.iter().enumerate().skip(1).map(|(k, &c)| k as f64 * c).collect())
+        Polynomial::new(
+            self.coeffs.iter().enumerate().skip(1).map(|(k, &c)| k as f64 * c).collect(),
+        )
     }
 
     /// The polynomial divided by its leading coefficient.
@@ -183,7 +193,10 @@ impl Polynomial {
     pub fn from_roots(roots: &[Complex64]) -> Result<Self, PolyError> {
         for (index, r) in roots.iter().enumerate() {
             if !r.re.is_finite() || !r.im.is_finite() {
-                return Err(PolyError::NonFinite { index, value: if r.re.is_finite() { r.im } else { r.re } });
+                return Err(PolyError::NonFinite {
+                    index,
+                    value: if r.re.is_finite() { r.im } else { r.re },
+                });
             }
         }
         let mut used = vec![false; roots.len()];

@@ -90,7 +90,8 @@ impl Polynomial {
     ///
     /// As [`Polynomial::roots`].
     pub fn real_roots(&self) -> Result<Vec<f64>, PolyError> {
-        let mut v: Vec<f64> = self.roots()?.into_iter().filter(|r| r.im == 0.0).map(|r| r.re).collect();
+        let mut v: Vec<f64> =
+            self.roots()?.into_iter().filter(|r| r.im == 0.0).map(|r| r.re).collect();
         v.sort_by(f64::total_cmp);
         Ok(v)
     }
@@ -110,8 +111,10 @@ impl Polynomial {
         if n_unstable == 0 {
             return Ok((self.clone(), 0));
         }
-        let reflected: Vec<Complex64> =
-            roots.iter().map(|r| if r.re > 0.0 { Complex64::new(-r.re, r.im) } else { *r }).collect();
+        let reflected: Vec<Complex64> = roots
+            .iter()
+            .map(|r| if r.re > 0.0 { Complex64::new(-r.re, r.im) } else { *r })
+            .collect();
         Ok((Polynomial::from_roots(&reflected)?.scale(self.leading()), n_unstable))
     }
 }
@@ -143,7 +146,7 @@ fn polish(p: &Polynomial, mut r: Complex64) -> Complex64 {
         }
         let next = r - p.eval_complex(r) / d;
         let next_res = p.eval_complex(next).norm();
-        if !(next_res < res) {
+        if next_res.is_nan() || next_res >= res {
             break;
         }
         r = next;

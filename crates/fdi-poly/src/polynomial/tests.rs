@@ -82,7 +82,10 @@ fn from_roots_rejects_unpaired_complex_root() {
         Polynomial::from_roots(&[c(-1.0, 2.0)]),
         Err(PolyError::UnpairedRoot { re: -1.0, im: 2.0 })
     );
-    assert!(matches!(Polynomial::from_roots(&[c(f64::NAN, 0.0)]), Err(PolyError::NonFinite { .. })));
+    assert!(matches!(
+        Polynomial::from_roots(&[c(f64::NAN, 0.0)]),
+        Err(PolyError::NonFinite { .. })
+    ));
 }
 
 #[test]
@@ -90,7 +93,8 @@ fn reflection_moves_unstable_roots_and_keeps_leading_coefficient() {
     let p = Polynomial::from_roots(&[c(0.5, 1.0), c(0.5, -1.0), c(-2.0, 0.0)]).unwrap().scale(3.0);
     let (r, n) = p.reflect_unstable_roots().unwrap();
     assert_eq!(n, 2);
-    let expected = Polynomial::from_roots(&[c(-0.5, 1.0), c(-0.5, -1.0), c(-2.0, 0.0)]).unwrap().scale(3.0);
+    let expected =
+        Polynomial::from_roots(&[c(-0.5, 1.0), c(-0.5, -1.0), c(-2.0, 0.0)]).unwrap().scale(3.0);
     for (a, b) in r.coeffs().iter().zip(expected.coeffs()) {
         assert!((a - b).abs() < 1e-12, "{r:?} vs {expected:?}");
     }
@@ -103,7 +107,10 @@ fn real_part_numerator_matches_direct_evaluation() {
     let p = Polynomial::new(vec![0.3, -1.2, 0.7, 2.0]);
     let q = Polynomial::new(vec![1.5, 0.4, 2.2, 0.9, 1.0]);
     let e = real_part_numerator(&p, &q);
-    assert!(e.coeffs().iter().skip(1).step_by(2).all(|&x| x == 0.0), "odd powers must vanish: {e:?}");
+    assert!(
+        e.coeffs().iter().skip(1).step_by(2).all(|&x| x == 0.0),
+        "odd powers must vanish: {e:?}"
+    );
     for &w in &[0.0, 0.3, 1.0, 2.7, 10.0] {
         let direct = (p.eval_jw(w) * q.eval_jw(-w)).re;
         assert!((direct - e.eval(w)).abs() <= 1e-12 * e.eval_abs(w).max(1.0), "w = {w}");
@@ -132,7 +139,9 @@ fn negative_band_edges_are_exact() {
 #[test]
 fn passive_first_order_kernel_has_no_band() {
     // K(s) = s / (s² + s + 1): Re K(jω) = ω² / |Q|² ≥ 0.
-    let bands = negative_bands(&Polynomial::new(vec![0.0, 1.0]), &Polynomial::new(vec![1.0, 1.0, 1.0])).unwrap();
+    let bands =
+        negative_bands(&Polynomial::new(vec![0.0, 1.0]), &Polynomial::new(vec![1.0, 1.0, 1.0]))
+            .unwrap();
     assert!(bands.is_empty(), "{bands:?}");
 }
 
