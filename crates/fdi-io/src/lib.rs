@@ -7,6 +7,7 @@
 pub mod capytaine;
 pub mod database;
 pub mod error;
+pub mod model;
 mod table;
 mod text;
 pub mod wamit;

@@ -1,0 +1,468 @@
+//! The versioned model file `fdi fit` writes: JSON or MessagePack, one schema.
+//!
+//! [`ModelFile`] is a file-format struct of fdi-io's own (library types are not `Serialize`); the
+//! CLI converts fdi-radiation's results into it. The schema is documented field by field in
+//! `docs/model-file.md`. Both encodings carry the same named fields: MessagePack is written as
+//! maps (`rmp_serde::to_vec_named`), so a MessagePack file decodes to the same JSON document.
+//!
+//! Conventions of the file (they differ from the Rust code on purpose, for readers of the
+//! literature and other tools): DOF indices `i` (force) and `k` (motion) are **1-based**;
+//! polynomial coefficients are in **descending** powers (highest first), the denominator monic.
+//!
+//! Version policy: `schema_version` is 1. Fields may be added within version 1 (readers ignore
+//! unknown fields; added fields have defaults); removing or changing the meaning of a field
+//! bumps the version, and [`read_model`] refuses versions it does not know.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{ReadError, ReadErrorKind};
+
+#[cfg(test)]
+mod tests;
+
+/// Value of [`ModelFile::schema`].
+pub const SCHEMA: &str = "fdi-model";
+/// The schema version this code writes and reads.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// A fitted radiation model of some or all couplings, with everything needed to reproduce it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelFile {
+    /// Always [`SCHEMA`] (`"fdi-model"`).
+    pub schema: String,
+    /// [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Version of fdi that wrote the file.
+    pub fdi_version: String,
+    /// The hydrodynamic input the model was fitted to.
+    pub source: SourceInfo,
+    /// The options used (command line and configuration merged), for reproducibility.
+    pub options: serde_json::Value,
+    /// DOF labels of the input, in order; `i` and `k` index this list from 1.
+    pub dofs: Vec<String>,
+    /// One entry per fitted coupling.
+    pub couplings: Vec<CouplingModel>,
+    /// The assembled state-space model of all couplings, when assembled.
+    pub state_space: Option<StateSpaceFile>,
+}
+
+/// The input file of a fit.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SourceInfo {
+    /// Path as given by the user.
+    pub file: String,
+    /// Reader used (`wamit`, `capytaine`, ...).
+    pub format: String,
+    /// SHA-256 of the file's bytes, lowercase hex (64 characters).
+    pub sha256: String,
+}
+
+impl SourceInfo {
+    /// Source information of `file` read as `format`, hashing its bytes.
+    ///
+    /// # Errors
+    /// [`ReadErrorKind::Io`] when the file cannot be read.
+    pub fn from_file(file: &Path, format: &str) -> Result<Self, ReadError> {
+        let bytes = std::fs::read(file).map_err(|e| ReadError::io(file, &e))?;
+        Ok(SourceInfo {
+            file: file.display().to_string(),
+            format: format.to_string(),
+            sha256: sha256_hex(&bytes),
+        })
+    }
+}
+
+/// SHA-256 of `bytes` as lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// The parametric model of one coupling `i-k`: the radiation kernel
+/// K̂(s) = num(s) / den(s), with F_rad,i = −A∞,ik ν̇_k − μ_ik and μ_ik(s) = K̂(s) ν_k(s).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CouplingModel {
+    /// Force DOF, 1-based.
+    pub i: usize,
+    /// Motion DOF, 1-based.
+    pub k: usize,
+    /// Order of the model (degree of `den`).
+    pub order: usize,
+    /// Fitting method (`levy`, `sk`, `gn`, ...).
+    pub method: String,
+    /// Infinite-frequency added mass A∞ used (given or estimated), SI.
+    pub ainf: f64,
+    /// Whether `ainf` was estimated by the fit rather than read from the input.
+    pub ainf_estimated: bool,
+    /// Numerator coefficients, highest power first.
+    pub num: Vec<f64>,
+    /// Denominator coefficients, highest power first, monic (`den[0] = 1`).
+    pub den: Vec<f64>,
+    /// Poles as `[re, im]` pairs, rad/s.
+    pub poles: Vec<[f64; 2]>,
+    /// Coefficient of determination of the reconstructed added mass A(ω) on the points kept.
+    pub r2_a: f64,
+    /// Coefficient of determination of the reconstructed damping B(ω) on the points kept.
+    pub r2_b: f64,
+    /// All poles in the open left half-plane.
+    pub stable: bool,
+    /// Re K̂(jω) ≥ 0 for all ω; `None` when not checked.
+    pub passive: Option<bool>,
+    /// Frequencies (rad/s) removed from the data before fitting (range limits and wild points).
+    pub dropped: Vec<f64>,
+    /// The orders tried by the order search, in the order tried.
+    pub order_scan: Vec<OrderScanEntry>,
+    /// Frequency bands `[ω_lo, ω_hi]` (rad/s) where Re K̂(jω) < 0 (empty when passive or not
+    /// checked).
+    #[serde(default)]
+    pub negative_bands: Vec<[f64; 2]>,
+    /// RMS relative error of K̂(jω) against the data on the points kept, when computed.
+    #[serde(default)]
+    pub rms_rel_error: Option<f64>,
+    /// Number of frequency points the fit used.
+    #[serde(default)]
+    pub n_points: Option<usize>,
+}
+
+/// One order tried by the order search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrderScanEntry {
+    /// Model order.
+    pub order: usize,
+    /// R² of A(ω).
+    pub r2_a: f64,
+    /// R² of B(ω).
+    pub r2_b: f64,
+    /// All poles stable.
+    pub stable: bool,
+    /// Passivity verdict, `None` when not checked.
+    pub passive: Option<bool>,
+}
+
+/// The assembled state-space model of the radiation convolution of all couplings:
+/// ẋ = A x + B ν, μ = C x, F_rad = −A∞ ν̇ − μ (ν the velocities of all DOFs, SI).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateSpaceFile {
+    /// `n_states × n_states`, rows.
+    pub a: Vec<Vec<f64>>,
+    /// `n_states × n_dofs`, rows.
+    pub b: Vec<Vec<f64>>,
+    /// `n_dofs × n_states`, rows.
+    pub c: Vec<Vec<f64>>,
+    /// Total number of states.
+    pub n_states: usize,
+    /// Which states belong to which coupling (contiguous blocks).
+    pub states_per_coupling: Vec<CouplingStates>,
+}
+
+/// A contiguous block of states realising one coupling.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CouplingStates {
+    /// Force DOF, 1-based.
+    pub i: usize,
+    /// Motion DOF, 1-based.
+    pub k: usize,
+    /// Index of the first state, 0-based (a position in `x`).
+    pub start: usize,
+    /// Number of states.
+    pub n_states: usize,
+}
+
+impl ModelFile {
+    /// A model file of the current schema with no couplings yet.
+    pub fn new(
+        fdi_version: &str,
+        source: SourceInfo,
+        options: serde_json::Value,
+        dofs: Vec<String>,
+    ) -> Self {
+        ModelFile {
+            schema: SCHEMA.to_string(),
+            schema_version: SCHEMA_VERSION,
+            fdi_version: fdi_version.to_string(),
+            source,
+            options,
+            dofs,
+            couplings: Vec::new(),
+            state_space: None,
+        }
+    }
+
+    /// Checks what the schema promises: schema name and version, finite numbers, DOF indices
+    /// within `dofs`, monic denominators of degree `order`, state-space shapes.
+    ///
+    /// # Errors
+    /// [`ReadErrorKind::UnknownFormat`] for another schema, [`ReadErrorKind::Unsupported`] for
+    /// another version, [`ReadErrorKind::NonFinite`] or [`ReadErrorKind::Invalid`] naming the
+    /// field (e.g. `couplings[2].den`).
+    pub fn validate(&self) -> Result<(), ReadError> {
+        if self.schema != SCHEMA {
+            return Err(ReadError::new(ReadErrorKind::UnknownFormat(format!(
+                "schema `{}` is not an fdi model (expected `{SCHEMA}`)",
+                self.schema
+            ))));
+        }
+        if self.schema_version != SCHEMA_VERSION {
+            return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+                "model schema version {} (this fdi reads version {SCHEMA_VERSION})",
+                self.schema_version
+            ))));
+        }
+        let n = self.dofs.len();
+        for (c_idx, c) in self.couplings.iter().enumerate() {
+            let at = |field: &str| format!("couplings[{c_idx}].{field}");
+            for (field, idx) in [("i", c.i), ("k", c.k)] {
+                if idx == 0 || idx > n {
+                    return Err(invalid(at(field), format!("DOF index {idx} outside 1..={n}")));
+                }
+            }
+            finite(&at("ainf"), [c.ainf])?;
+            finite(&at("num"), c.num.iter().copied())?;
+            finite(&at("den"), c.den.iter().copied())?;
+            finite(&at("poles"), c.poles.iter().flatten().copied())?;
+            finite(&at("r2_a"), [c.r2_a])?;
+            finite(&at("r2_b"), [c.r2_b])?;
+            finite(&at("dropped"), c.dropped.iter().copied())?;
+            finite(&at("negative_bands"), c.negative_bands.iter().flatten().copied())?;
+            finite(&at("rms_rel_error"), c.rms_rel_error)?;
+            for (s_idx, s) in c.order_scan.iter().enumerate() {
+                finite(&at(&format!("order_scan[{s_idx}]")), [s.r2_a, s.r2_b])?;
+            }
+            if c.den.len() != c.order + 1 {
+                return Err(invalid(
+                    at("den"),
+                    format!(
+                        "{} coefficients for order {} (expected {})",
+                        c.den.len(),
+                        c.order,
+                        c.order + 1
+                    ),
+                ));
+            }
+            if (c.den[0] - 1.0).abs() > 1e-12 {
+                return Err(invalid(
+                    at("den"),
+                    format!("not monic: leading coefficient {}", c.den[0]),
+                ));
+            }
+            if c.poles.len() != c.order {
+                return Err(invalid(
+                    at("poles"),
+                    format!("{} poles for order {}", c.poles.len(), c.order),
+                ));
+            }
+        }
+        if let Some(ss) = &self.state_space {
+            let m = ss.n_states;
+            shape("state_space.a", &ss.a, m, m)?;
+            shape("state_space.b", &ss.b, m, n)?;
+            shape("state_space.c", &ss.c, n, m)?;
+            for (field, rows) in
+                [("state_space.a", &ss.a), ("state_space.b", &ss.b), ("state_space.c", &ss.c)]
+            {
+                finite(field, rows.iter().flatten().copied())?;
+            }
+            let mut covered = vec![false; m];
+            for (b_idx, block) in ss.states_per_coupling.iter().enumerate() {
+                let what = format!("state_space.states_per_coupling[{b_idx}]");
+                if block.i == 0 || block.i > n || block.k == 0 || block.k > n {
+                    return Err(invalid(
+                        what,
+                        format!("DOF indices {}-{} outside 1..={n}", block.i, block.k),
+                    ));
+                }
+                let end = block.start.checked_add(block.n_states).filter(|&e| e <= m).ok_or_else(
+                    || {
+                        invalid(
+                            &what,
+                            format!(
+                                "states {}+{} beyond n_states = {m}",
+                                block.start, block.n_states
+                            ),
+                        )
+                    },
+                )?;
+                for slot in &mut covered[block.start..end] {
+                    if *slot {
+                        return Err(invalid(what, "overlaps another block"));
+                    }
+                    *slot = true;
+                }
+            }
+            if !ss.states_per_coupling.is_empty() && covered.iter().any(|c| !c) {
+                return Err(invalid(
+                    "state_space.states_per_coupling",
+                    format!("blocks do not cover all {m} states"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
+    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
+}
+
+fn finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), ReadError> {
+    match values.into_iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(ReadError::new(ReadErrorKind::NonFinite {
+            what: what.to_string(),
+            value: v.to_string(),
+        })),
+        None => Ok(()),
+    }
+}
+
+fn shape(what: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<(), ReadError> {
+    if rows.len() != n_rows {
+        return Err(invalid(what, format!("{} rows, expected {n_rows}", rows.len())));
+    }
+    match rows.iter().position(|r| r.len() != n_cols) {
+        Some(r) => Err(invalid(
+            what,
+            format!("row {} has {} columns, expected {n_cols}", r + 1, rows[r].len()),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced, then
+/// renamed over `path`, so a reader never sees a partial file and a failure leaves none.
+///
+/// # Errors
+/// [`ReadErrorKind::Io`] naming `path`.
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
+    use std::io::Write;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".fdi-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| ReadError::io(path, &e))?;
+    tmp.write_all(bytes)
+        .and_then(|()| tmp.as_file().sync_all())
+        .map_err(|e| ReadError::io(path, &e))?;
+    tmp.persist(path).map_err(|e| ReadError::io(path, &e.error))?;
+    Ok(())
+}
+
+/// The model as pretty-printed JSON (what `--json` prints and [`write_json`] writes).
+///
+/// # Errors
+/// As [`ModelFile::validate`].
+pub fn to_json_string(model: &ModelFile) -> Result<String, ReadError> {
+    model.validate()?;
+    let mut s = serde_json::to_string_pretty(model).map_err(|e| {
+        ReadError::new(ReadErrorKind::Invalid { what: "model".into(), detail: e.to_string() })
+    })?;
+    s.push('\n');
+    Ok(s)
+}
+
+/// Writes the model as JSON, atomically.
+///
+/// # Errors
+/// As [`ModelFile::validate`] (nothing is written then), or [`ReadErrorKind::Io`].
+pub fn write_json(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
+    let s = to_json_string(model).map_err(|e| e.with_path(path))?;
+    write_atomic(path, s.as_bytes())
+}
+
+/// Writes the model as MessagePack (named fields, the same schema as JSON), atomically.
+///
+/// # Errors
+/// As [`ModelFile::validate`] (nothing is written then), or [`ReadErrorKind::Io`].
+pub fn write_msgpack(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
+    model.validate().map_err(|e| e.with_path(path))?;
+    let bytes = rmp_serde::to_vec_named(model)
+        .map_err(|e| invalid("model", e.to_string()).with_path(path))?;
+    write_atomic(path, &bytes)
+}
+
+/// Parses a JSON model file.
+///
+/// # Errors
+/// [`ReadErrorKind::Syntax`] with the line for malformed JSON or a missing or mistyped field,
+/// then as [`ModelFile::validate`].
+pub fn parse_json(text: &str) -> Result<ModelFile, ReadError> {
+    if text.trim().is_empty() {
+        return Err(ReadError::new(ReadErrorKind::Empty));
+    }
+    let model: ModelFile = serde_json::from_str(text).map_err(|e| {
+        ReadError::at(
+            e.line(),
+            ReadErrorKind::Syntax {
+                expected: "an fdi model file (JSON)".into(),
+                found: e.to_string(),
+            },
+        )
+    })?;
+    model.validate()?;
+    Ok(model)
+}
+
+/// Parses a MessagePack model file.
+///
+/// # Errors
+/// [`ReadErrorKind::Syntax`] for malformed MessagePack or a missing or mistyped field, then as
+/// [`ModelFile::validate`].
+pub fn parse_msgpack(bytes: &[u8]) -> Result<ModelFile, ReadError> {
+    if bytes.is_empty() {
+        return Err(ReadError::new(ReadErrorKind::Empty));
+    }
+    let model: ModelFile = rmp_serde::from_slice(bytes).map_err(|e| {
+        ReadError::new(ReadErrorKind::Syntax {
+            expected: "an fdi model file (MessagePack)".into(),
+            found: e.to_string(),
+        })
+    })?;
+    model.validate()?;
+    Ok(model)
+}
+
+/// Reads a JSON model file.
+///
+/// # Errors
+/// As [`parse_json`], with the path, or [`ReadErrorKind::Io`].
+pub fn read_json(path: &Path) -> Result<ModelFile, ReadError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ReadError::io(path, &e))?;
+    parse_json(&text).map_err(|e| e.with_path(path))
+}
+
+/// Reads a MessagePack model file.
+///
+/// # Errors
+/// As [`parse_msgpack`], with the path, or [`ReadErrorKind::Io`].
+pub fn read_msgpack(path: &Path) -> Result<ModelFile, ReadError> {
+    let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, &e))?;
+    parse_msgpack(&bytes).map_err(|e| e.with_path(path))
+}
+
+/// Whether `path` names a MessagePack model (extension `.msgpack` or `.mpk`, any case).
+pub fn is_msgpack_path(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("msgpack") || e.eq_ignore_ascii_case("mpk"))
+}
+
+/// Reads a model file, MessagePack for `.msgpack` / `.mpk`, JSON otherwise.
+///
+/// # Errors
+/// As [`read_json`] or [`read_msgpack`].
+pub fn read_model(path: &Path) -> Result<ModelFile, ReadError> {
+    if is_msgpack_path(path) { read_msgpack(path) } else { read_json(path) }
+}
+
+/// Writes a model file, MessagePack for `.msgpack` / `.mpk`, JSON otherwise.
+///
+/// # Errors
+/// As [`write_json`] or [`write_msgpack`].
+pub fn write_model(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
+    if is_msgpack_path(path) { write_msgpack(path, model) } else { write_json(path, model) }
+}
