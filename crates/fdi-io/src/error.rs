@@ -57,6 +57,15 @@ pub enum ReadErrorKind {
     /// Something the reader needs is missing (a variable, a section, a frequency).
     #[error("missing {0}")]
     Missing(String),
+    /// The JSON text is malformed or does not match the schema (serde_json's message; the
+    /// line is in [`ReadError::line`]).
+    #[error("{message} (column {column})")]
+    Json {
+        /// What serde_json reported, without its position.
+        message: String,
+        /// 1-based column in the line.
+        column: usize,
+    },
     /// The format could not be recognised.
     #[error("unrecognised format: {0}")]
     UnknownFormat(String),
@@ -82,6 +91,18 @@ impl ReadError {
             self.path = Some(path.into());
         }
         self
+    }
+
+    /// A serde_json error, at its line, with its column and message (the position serde_json
+    /// appends to its message is moved into the structured fields).
+    pub fn json(err: &serde_json::Error) -> Self {
+        let text = err.to_string();
+        let message = match text.rfind(" at line ") {
+            Some(pos) if err.line() > 0 => text[..pos].to_string(),
+            _ => text,
+        };
+        let kind = ReadErrorKind::Json { message, column: err.column() };
+        ReadError { path: None, line: (err.line() > 0).then_some(err.line()), kind }
     }
 
     /// An I/O error on `path`.

@@ -5,10 +5,16 @@
 //! Errors are [`ReadError`]s that name the file and the line.
 
 pub mod capytaine;
+pub mod convention;
+pub mod csv;
 pub mod database;
 pub mod error;
 pub mod model;
+pub mod nemoh;
+pub mod neutral;
 mod table;
+#[cfg(test)]
+mod testutil;
 mod text;
 pub mod wamit;
 
