@@ -9,9 +9,11 @@ pub mod convention;
 pub mod csv;
 pub mod database;
 pub mod error;
+pub mod hydrodyn;
 pub mod model;
 pub mod nemoh;
 pub mod neutral;
+pub mod recon;
 mod table;
 #[cfg(test)]
 mod testutil;

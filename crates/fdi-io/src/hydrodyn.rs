@@ -1,0 +1,261 @@
+//! Writer of OpenFAST HydroDyn's radiation state-space file (`<PotFile>.ss`), in the layout
+//! HydroDyn's `SS_Radiation` module reads (`SS_Rad_Init` in
+//! `openfast/modules/hydrodyn/src/SS_Radiation.f90`):
+//!
+//! ```text
+//! line 1              title (skipped)
+//! line 2              6·NBody enabled-DOF flags, all 1 (HydroDyn requires every DOF enabled)
+//! line 3              N, the total number of states
+//! line 4              6·NBody states per DOF, summing to N
+//! N lines             A (N values each)
+//! N lines             B (6·NBody values each)
+//! 6·NBody lines       C (N values each)
+//! ```
+//!
+//! HydroDyn counts the lines after line 4 and requires (lines − 6·NBody) / 2 = N, so the file
+//! ends right after the last row of C (one newline, no blank lines). Text after the numbers on
+//! lines 2–4 is ignored by its list-directed reads; this writer puts a short comment there.
+//!
+//! Semantics: ẋ = A x + B q̇ and F_rad = C_file x, SI, with no direct term. HydroDyn adds
+//! F_rad to the loads as is, so C_file carries the minus sign of the radiation force:
+//! F_rad = −μ with μ = C x the convolution term of Cummins' equation, hence C_file = −C. The
+//! infinite-frequency added mass is not in this file (HydroDyn reads it from the `.1` file).
+//!
+//! State grouping: the states are written in blocks by **motion** DOF k (the column of B that
+//! drives them): all states of the couplings (1, k), (2, k), ... realising K_ik for k = 1, then
+//! k = 2, and so on, and "states per DOF" counts each block. HydroDyn uses these counts only
+//! when some DOFs are disabled, to drop the contiguous states of a disabled DOF from A, B and C;
+//! with blocks by motion DOF that removes exactly the radiation caused by that DOF's velocity
+//! (B's column for it), which is the consistent reading. This writer always enables every DOF.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::error::{ReadError, ReadErrorKind};
+use crate::model::{StateSpaceFile, write_atomic};
+
+#[cfg(test)]
+mod tests;
+
+/// A radiation state-space model of all DOFs, with its states grouped by motion DOF.
+///
+/// `x` holds the states of motion DOF 0 first (`states_per_dof[0]` of them), then those of
+/// DOF 1, and so on; a state of DOF k's block may be driven only by velocity k (its row of `b`
+/// is zero outside column k).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpaceBlocks {
+    /// Number of DOFs, 6 per body (HydroDyn's 6·NBody).
+    pub n_dofs: usize,
+    /// `n × n` state matrix (rows), n the number of states; s⁻¹.
+    pub a: Vec<Vec<f64>>,
+    /// `n × n_dofs` input matrix (rows): ẋ = A x + B ν, ν the DOF velocities.
+    pub b: Vec<Vec<f64>>,
+    /// `n_dofs × n` output matrix (rows) of the convolution force μ = C x (the model's sign;
+    /// the writer negates it).
+    pub c: Vec<Vec<f64>>,
+    /// Number of states of each motion DOF's block, length `n_dofs`, summing to n.
+    pub states_per_dof: Vec<usize>,
+}
+
+impl StateSpaceBlocks {
+    /// Regroups the assembled state space of a model file by motion DOF (stable: within a DOF
+    /// the couplings keep their order in `states_per_coupling`).
+    ///
+    /// # Errors
+    /// [`ReadErrorKind::Invalid`] when `states_per_coupling` does not cover the states with
+    /// contiguous, non-overlapping blocks, or a shape does not match `n_dofs`.
+    pub fn from_state_space(ss: &StateSpaceFile, n_dofs: usize) -> Result<Self, ReadError> {
+        let n = ss.n_states;
+        shape("A", &ss.a, n, n)?;
+        shape("B", &ss.b, n, n_dofs)?;
+        shape("C", &ss.c, n_dofs, n)?;
+        let mut order: Vec<usize> = (0..ss.states_per_coupling.len()).collect();
+        order.sort_by_key(|&b| ss.states_per_coupling[b].k);
+        let mut perm = Vec::with_capacity(n); // new index -> old index
+        let mut states_per_dof = vec![0; n_dofs];
+        for &b in &order {
+            let blk = &ss.states_per_coupling[b];
+            if blk.k == 0 || blk.k > n_dofs {
+                return Err(invalid(
+                    format!("motion DOF {} of a state block", blk.k),
+                    format!("outside 1..={n_dofs}"),
+                ));
+            }
+            let end = blk.start.checked_add(blk.n_states).filter(|&e| e <= n).ok_or_else(|| {
+                invalid(
+                    "state block",
+                    format!("states {}+{} beyond n_states = {n}", blk.start, blk.n_states),
+                )
+            })?;
+            perm.extend(blk.start..end);
+            states_per_dof[blk.k - 1] += blk.n_states;
+        }
+        let mut seen = vec![false; n];
+        for &p in &perm {
+            if std::mem::replace(&mut seen[p], true) {
+                return Err(invalid("state blocks", format!("state {p} belongs to two couplings")));
+            }
+        }
+        if perm.len() != n {
+            return Err(invalid("state blocks", format!("cover {} of the {n} states", perm.len())));
+        }
+        Ok(StateSpaceBlocks {
+            n_dofs,
+            a: perm.iter().map(|&r| perm.iter().map(|&c| ss.a[r][c]).collect()).collect(),
+            b: perm.iter().map(|&r| ss.b[r].clone()).collect(),
+            c: ss.c.iter().map(|row| perm.iter().map(|&c| row[c]).collect()).collect(),
+            states_per_dof,
+        })
+    }
+
+    /// Number of states.
+    pub fn n_states(&self) -> usize {
+        self.a.len()
+    }
+
+    /// Checks shapes, finiteness, the DOF count (a multiple of 6) and the grouping by motion DOF.
+    ///
+    /// # Errors
+    /// [`ReadErrorKind::Invalid`], [`ReadErrorKind::NonFinite`] or
+    /// [`ReadErrorKind::Inconsistent`] naming the matrix and the entry.
+    pub fn validate(&self) -> Result<(), ReadError> {
+        let n = self.n_states();
+        let m = self.n_dofs;
+        if m == 0 || !m.is_multiple_of(6) {
+            return Err(invalid(
+                "number of DOFs",
+                format!(
+                    "{m} is not 6 per body (HydroDyn's state-space radiation takes rigid bodies only)"
+                ),
+            ));
+        }
+        if n == 0 {
+            return Err(invalid("state-space model", "no states"));
+        }
+        shape("A", &self.a, n, n)?;
+        shape("B", &self.b, n, m)?;
+        shape("C", &self.c, m, n)?;
+        for (name, rows) in [("A", &self.a), ("B", &self.b), ("C", &self.c)] {
+            for (r, row) in rows.iter().enumerate() {
+                if let Some(c) = row.iter().position(|v| !v.is_finite()) {
+                    return Err(ReadError::new(ReadErrorKind::NonFinite {
+                        what: format!("{name}[{}][{}]", r + 1, c + 1),
+                        value: row[c].to_string(),
+                    }));
+                }
+            }
+        }
+        if self.states_per_dof.len() != m {
+            return Err(invalid(
+                "states per DOF",
+                format!("{} counts for {m} DOFs", self.states_per_dof.len()),
+            ));
+        }
+        let total: usize = self.states_per_dof.iter().sum();
+        if total != n {
+            return Err(invalid(
+                "states per DOF",
+                format!("sum to {total}, but there are {n} states"),
+            ));
+        }
+        let mut start = 0;
+        for (k, &count) in self.states_per_dof.iter().enumerate() {
+            for s in start..start + count {
+                if let Some(col) = (0..m).find(|&col| col != k && self.b[s][col] != 0.0) {
+                    return Err(ReadError::new(ReadErrorKind::Inconsistent(format!(
+                        "state {} is in the block of DOF {} but B[{}][{}] = {} is not zero: states must be \
+                         grouped by the motion DOF that drives them",
+                        s + 1,
+                        k + 1,
+                        s + 1,
+                        col + 1,
+                        self.b[s][col]
+                    ))));
+                }
+            }
+            start += count;
+        }
+        Ok(())
+    }
+}
+
+fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
+    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
+}
+
+fn shape(name: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<(), ReadError> {
+    if rows.len() != n_rows {
+        return Err(invalid(
+            format!("matrix {name}"),
+            format!("{} rows, expected {n_rows}", rows.len()),
+        ));
+    }
+    match rows.iter().position(|r| r.len() != n_cols) {
+        Some(r) => Err(invalid(
+            format!("matrix {name}"),
+            format!("row {} has {} columns, expected {n_cols}", r + 1, rows[r].len()),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// `v` in Fortran E format with 17 significant digits (`-1.2345678901234567E+05`), which any
+/// list-directed READ accepts and which reads back to the same `f64`.
+fn fortran_e(v: f64) -> String {
+    let s = format!("{v:.16E}");
+    let (mantissa, exp) = s.split_once('E').unwrap_or((&s, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    let sign = if exp < 0 { '-' } else { '+' };
+    format!("{mantissa}E{sign}{:02}", exp.abs())
+}
+
+fn push_row(out: &mut String, values: impl Iterator<Item = f64>) {
+    let mut first = true;
+    for v in values {
+        if !first {
+            out.push(' ');
+        }
+        first = false;
+        out.push_str(&fortran_e(v));
+    }
+    out.push('\n');
+}
+
+/// The `.ss` file as text. `title` goes on line 1 (line breaks become spaces).
+///
+/// # Errors
+/// As [`StateSpaceBlocks::validate`].
+pub fn to_ss_string(title: &str, blocks: &StateSpaceBlocks) -> Result<String, ReadError> {
+    blocks.validate()?;
+    let m = blocks.n_dofs;
+    let mut out = String::new();
+    let title: String =
+        title.chars().map(|c| if c == '\n' || c == '\r' { ' ' } else { c }).collect();
+    out.push_str(if title.trim().is_empty() { "fdi radiation state-space model" } else { &title });
+    out.push('\n');
+    let ones: Vec<&str> = vec!["1"; m];
+    let _ = writeln!(out, "{}    % enabled DOFs", ones.join(" "));
+    let _ = writeln!(out, "{}    % total number of states", blocks.n_states());
+    let counts: Vec<String> = blocks.states_per_dof.iter().map(usize::to_string).collect();
+    let _ = writeln!(out, "{}    % states per DOF", counts.join(" "));
+    for row in &blocks.a {
+        push_row(&mut out, row.iter().copied());
+    }
+    for row in &blocks.b {
+        push_row(&mut out, row.iter().copied());
+    }
+    // F_rad = −μ = −C x: HydroDyn's C carries the minus sign.
+    for row in &blocks.c {
+        push_row(&mut out, row.iter().map(|v| -v));
+    }
+    Ok(out)
+}
+
+/// Writes the `.ss` file atomically (temporary file in the same directory, then rename).
+///
+/// # Errors
+/// As [`to_ss_string`] (nothing is written then), or [`ReadErrorKind::Io`].
+pub fn write_ss(path: &Path, title: &str, blocks: &StateSpaceBlocks) -> Result<(), ReadError> {
+    let text = to_ss_string(title, blocks).map_err(|e| e.with_path(path))?;
+    write_atomic(path, text.as_bytes())
+}
