@@ -4,6 +4,7 @@
 //! [`HydroDatabase`] (dimensional SI, ascending frequencies, `(force, motion)` index order).
 //! Errors are [`ReadError`]s that name the file and the line.
 
+mod atomic;
 pub mod capytaine;
 pub mod convention;
 pub mod csv;
@@ -13,12 +14,16 @@ pub mod hydrodyn;
 pub mod model;
 pub mod nemoh;
 pub mod neutral;
+mod read;
 pub mod recon;
 mod table;
 #[cfg(test)]
 mod testutil;
 mod text;
+pub mod veres;
 pub mod wamit;
 
+pub use atomic::write_atomic;
 pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
 pub use error::{ReadError, ReadErrorKind};
+pub use read::{ReadOptions, detect, read};

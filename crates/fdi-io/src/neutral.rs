@@ -128,7 +128,10 @@ pub fn parse(text: &str) -> Result<HydroDatabase, ReadError> {
     match probe.schema.as_deref() {
         Some(SCHEMA) => {}
         Some(other) => {
-            return Err(invalid("schema", format!("`{}` (expected `{SCHEMA}`)", text::clip(other))));
+            return Err(invalid(
+                "schema",
+                format!("`{}` (expected `{SCHEMA}`)", text::clip(other)),
+            ));
         }
         None => {
             return Err(invalid(

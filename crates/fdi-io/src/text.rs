@@ -109,19 +109,6 @@ pub(crate) fn dof_index(token: &str, line: usize, what: &str) -> Result<usize, R
     Ok(value)
 }
 
-/// Parses a count from a header (`nfreq`, ...) at `line`.
-pub(crate) fn count(token: &str, line: usize, what: &str) -> Result<usize, ReadError> {
-    token.parse().map_err(|_| {
-        ReadError::at(
-            line,
-            ReadErrorKind::Syntax {
-                expected: format!("a non-negative integer ({what})"),
-                found: format!("`{}`", clip(token)),
-            },
-        )
-    })
-}
-
 /// Checks that `n_dofs² × n_freqs` values fit the allocation bound.
 pub(crate) fn check_size(n_dofs: usize, n_freqs: usize) -> Result<(), ReadError> {
     let values = n_dofs.checked_mul(n_dofs).and_then(|v| v.checked_mul(n_freqs.max(1)));

@@ -1,0 +1,87 @@
+//! Atomic file output: write a temporary file in the destination directory, then rename it over
+//! the destination, so a failed or interrupted write never leaves a partial file.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::error::{ReadError, ReadErrorKind};
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory (so the rename
+/// stays on one file system), flushed to disk, then renamed over `path`.
+///
+/// # Errors
+/// [`ReadErrorKind::Io`] naming `path` when the directory does not exist or is not writable, or
+/// the write or rename fails; the temporary file is then removed and `path` is unchanged.
+///
+/// # Examples
+/// ```
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("out.json");
+/// fdi_io::write_atomic(&path, b"{}\n")?;
+/// assert_eq!(std::fs::read(&path)?, b"{}\n");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let fail = |what: &str, err: &std::io::Error| ReadError {
+        path: Some(path.to_path_buf()),
+        line: None,
+        kind: ReadErrorKind::Io(format!("{what}: {err}")),
+    };
+    let mut tmp =
+        tempfile::Builder::new().prefix(".fdi-").suffix(".tmp").tempfile_in(dir).map_err(|e| {
+            fail(&format!("cannot create a temporary file in `{}`", dir.display()), &e)
+        })?;
+    tmp.write_all(bytes).map_err(|e| fail("cannot write", &e))?;
+    tmp.as_file().sync_all().map_err(|e| fail("cannot flush to disk", &e))?;
+    tmp.persist(path).map_err(|e| fail("cannot rename the temporary file into place", &e.error))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_and_replaces_without_leftovers() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("db.json");
+        write_atomic(&path, b"first").unwrap();
+        write_atomic(&path, b"second").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"second");
+        let names: Vec<_> =
+            std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, [std::ffi::OsString::from("db.json")]);
+    }
+
+    #[test]
+    fn missing_directory_names_the_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("no-such-dir").join("db.json");
+        let e = write_atomic(&path, b"x").unwrap_err();
+        let shown = e.to_string();
+        let want = format!(
+            "{}: cannot create a temporary file in `{}`: ",
+            path.display(),
+            path.parent().unwrap().display()
+        );
+        assert!(shown.starts_with(&want), "{shown}");
+        assert!(!path.exists());
+    }
+
+    #[test]
+    fn failed_write_keeps_the_old_file() {
+        // A directory in the way of the rename: the old content (none) stays, no temp file left.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("taken");
+        std::fs::create_dir(&path).unwrap();
+        std::fs::write(path.join("inside"), b"keep").unwrap();
+        let e = write_atomic(&path, b"x").unwrap_err();
+        assert!(e.to_string().contains("cannot rename the temporary file into place"), "{e}");
+        assert_eq!(std::fs::read(path.join("inside")).unwrap(), b"keep");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+}

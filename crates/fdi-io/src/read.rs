@@ -1,0 +1,189 @@
+//! One entry point for every reader: [`read`] detects the format of a file (by content, then
+//! extension) unless [`ReadOptions::format`] names it, and passes on the options that apply.
+
+use std::io::Read;
+use std::path::Path;
+
+use crate::database::{Format, HydroDatabase, Warning};
+use crate::error::{ReadError, ReadErrorKind};
+use crate::{capytaine, csv, nemoh, neutral, veres, wamit};
+
+/// Bytes read from the start of a file for [`detect`].
+const HEAD_LEN: usize = 4096;
+
+/// Options of [`read`]. Each reader uses those that apply to its format; an option that
+/// cannot apply (a length scale for a dimensional format, a speed for a zero-speed code) adds
+/// an `option-ignored` warning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadOptions {
+    /// Format to use instead of detecting it.
+    pub format: Option<Format>,
+    /// Water density, kg/m³ (default 1025): dimensionalises WAMIT data and is recorded where the
+    /// file does not give it (Nemoh without `Nemoh.cal`, CSV).
+    pub rho: f64,
+    /// WAMIT length scale `ULEN`, m (default: from the `.out`, else 1).
+    pub ulen: Option<f64>,
+    /// Gravity, m/s² (default: from the file, else 9.81).
+    pub g: Option<f64>,
+    /// VERES forward speed to read (default 0).
+    pub speed: Option<f64>,
+    /// WAMIT `IPEROUT` (1 period, 2 frequency; default: from the `.cfg`, else 1).
+    pub iperout: Option<u8>,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        ReadOptions { format: None, rho: 1025.0, ulen: None, g: None, speed: None, iperout: None }
+    }
+}
+
+/// Reads the hydrodynamic database in `path`, whatever code wrote it.
+///
+/// # Errors
+/// [`ReadErrorKind::Io`] when the file cannot be read, [`ReadErrorKind::UnknownFormat`] when
+/// its format is not recognised (see [`detect`]), and the errors of the reader concerned, all
+/// naming `path`.
+///
+/// # Examples
+/// ```no_run
+/// use fdi_io::{read, ReadOptions};
+/// let db = read(std::path::Path::new("fpso.1"), &ReadOptions { ulen: Some(1.0), ..ReadOptions::default() })?;
+/// println!("{} DOFs, {} frequencies", db.n_dofs(), db.n_freqs());
+/// # Ok::<(), fdi_io::ReadError>(())
+/// ```
+pub fn read(path: &Path, options: &ReadOptions) -> Result<HydroDatabase, ReadError> {
+    let format = match options.format {
+        Some(f) => f,
+        None => detect(path, &head(path)?)?,
+    };
+    let mut db = match format {
+        Format::Wamit => wamit::read(
+            path,
+            &wamit::WamitOptions {
+                rho: options.rho,
+                ulen: options.ulen,
+                g: options.g,
+                iperout: options.iperout,
+                nbody: None,
+            },
+        )?,
+        Format::Capytaine => capytaine::read(path)?,
+        Format::Nemoh => {
+            nemoh::read(path, &nemoh::NemohOptions { rho: options.rho, g: options.g })?
+        }
+        Format::Veres => veres::read(path, &veres::VeresOptions { speed: options.speed })?,
+        Format::Csv => {
+            csv::read(path, &csv::CsvOptions { rho: options.rho, g: options.g.unwrap_or(9.81) })?
+        }
+        Format::Json => neutral::read(path)?,
+    };
+    let applies = |name: &str| match name {
+        "ulen" | "iperout" => format == Format::Wamit,
+        "speed" => format == Format::Veres,
+        _ => matches!(format, Format::Wamit | Format::Nemoh | Format::Csv),
+    };
+    let given = [
+        ("ulen", options.ulen.is_some()),
+        ("iperout", options.iperout.is_some()),
+        ("speed", options.speed.is_some()),
+        ("g", options.g.is_some()),
+    ];
+    for (name, _) in given.iter().filter(|(name, set)| *set && !applies(name)) {
+        db.warnings.push(Warning {
+            line: None,
+            code: "option-ignored".into(),
+            message: format!(
+                "the {name} option does not apply to {} files and was ignored",
+                format.name()
+            ),
+        });
+    }
+    Ok(db)
+}
+
+/// The first bytes of `path`.
+fn head(path: &Path) -> Result<Vec<u8>, ReadError> {
+    let file = std::fs::File::open(path).map_err(|e| ReadError::io(path, &e))?;
+    let mut head = Vec::with_capacity(HEAD_LEN);
+    file.take(HEAD_LEN as u64).read_to_end(&mut head).map_err(|e| ReadError::io(path, &e))?;
+    Ok(head)
+}
+
+/// Recognises the format of a file from its first bytes `head` and its extension.
+///
+/// NetCDF signatures (`CDF\x01`, `CDF\x02`, `CDF\x05`, `\x89HDF`) mean Capytaine whatever the
+/// extension. Then `.1` is WAMIT, `.nc` Capytaine, `.tec` Nemoh (when it has a Tecplot
+/// `VARIABLES` line), `.re7` VERES, `.json` the fdi JSON and `.csv` the fdi CSV. Other
+/// extensions are recognised by content: the JSON `schema`, the CSV header, a `VARIABLES` line,
+/// the VERES title.
+///
+/// # Errors
+/// [`ReadErrorKind::UnknownFormat`] naming the extension and the supported formats (with a
+/// hint for WAMIT's other outputs and for Capytaine's placeholder Nemoh export);
+/// [`ReadErrorKind::Empty`] for an empty file whose extension says nothing.
+pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
+    let fail = |kind: ReadErrorKind| Err(ReadError::new(kind).with_path(path));
+    if head.starts_with(b"CDF\x01")
+        || head.starts_with(b"CDF\x02")
+        || head.starts_with(b"CDF\x05")
+        || head.starts_with(b"\x89HDF")
+    {
+        return Ok(Format::Capytaine);
+    }
+    let text = String::from_utf8_lossy(head);
+    let upper = text.to_ascii_uppercase();
+    let has_variables = upper.lines().any(|l| l.trim_start().starts_with("VARIABLES"));
+    let ext =
+        path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    match ext.as_str() {
+        "1" => return Ok(Format::Wamit),
+        "nc" => return Ok(Format::Capytaine),
+        "re7" => return Ok(Format::Veres),
+        "json" => return Ok(Format::Json),
+        "csv" => return Ok(Format::Csv),
+        "tec" if has_variables || head.is_empty() => return Ok(Format::Nemoh),
+        "tec" => {
+            return fail(ReadErrorKind::UnknownFormat(
+                "a `.tec` file without a Tecplot `VARIABLES` line (Capytaine's Nemoh-style export writes `...` placeholders; \
+                 read Capytaine's NetCDF instead)"
+                    .into(),
+            ));
+        }
+        _ => {}
+    }
+    let trimmed = text.trim_start_matches('\u{feff}').trim_start();
+    if trimmed.starts_with('{') && trimmed.contains(neutral::SCHEMA) {
+        return Ok(Format::Json);
+    }
+    let first_line = trimmed
+        .lines()
+        .find(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .unwrap_or("");
+    if first_line.trim().replace(['"', ' '], "").eq_ignore_ascii_case(csv::HEADER) {
+        return Ok(Format::Csv);
+    }
+    if has_variables {
+        return Ok(Format::Nemoh);
+    }
+    if upper.lines().next().is_some_and(|l| l.contains("HYDRODYNAMIC COEFFICIENTS")) {
+        return Ok(Format::Veres);
+    }
+    if head.is_empty() {
+        return fail(ReadErrorKind::Empty);
+    }
+    let shown =
+        if ext.is_empty() { "no extension".to_string() } else { format!("extension `.{ext}`") };
+    let hint = match ext.as_str() {
+        "2" | "3" | "4" | "hst" | "out" | "frc" | "pot" | "cfg" | "gdf" => {
+            "; this is another WAMIT file: the added mass and damping are in the `.1` beside it"
+        }
+        _ => "",
+    };
+    fail(ReadErrorKind::UnknownFormat(format!(
+        "{shown}{hint}; supported: WAMIT `.1`, Capytaine `.nc`, Nemoh `RadiationCoefficients.tec`, VERES `.re7`, \
+         fdi JSON `.json`, fdi CSV `.csv` (or name the format with the format option)"
+    )))
+}
+
+#[cfg(test)]
+mod tests;
