@@ -11,6 +11,7 @@ pub mod csv;
 pub mod database;
 pub mod error;
 pub mod hydrodyn;
+pub mod mat;
 pub mod model;
 pub mod nemoh;
 pub mod neutral;

@@ -1,0 +1,240 @@
+//! Writer of an MSS-compatible MATLAB `.mat` file (level 5, "MATLAB 5.0 MAT-file") holding a
+//! `vesselABC`-like struct, for the Simulink templates of the MSS toolbox, with the pure-Rust
+//! crate `matrw`.
+//!
+//! The struct has the fields MSS's radiation state-space models use:
+//! - `Ar`, `Br`, `Cr`, `Dr`: `n × n` cell arrays (n = 6 per body); cell `{i, k}` (1-based,
+//!   i = force DOF, k = motion DOF) holds the realisation of coupling i-k,
+//!   ẋ = Ar{i,k} x + Br{i,k} ν_k, μ_ik = Cr{i,k} x + Dr{i,k} ν_k, with `Ar` `m × m`,
+//!   `Br` `m × 1`, `Cr` `1 × m`, `Dr` `1 × 1`;
+//! - `MA`: the `n × n` infinite-frequency added mass A∞.
+//!
+//! Couplings without a model get scalar zeros in all four cells (a state that stays at zero),
+//! so every cell is a valid state-space block. The sign is MSS's: μ is the convolution term
+//! and the radiation force is −A∞ ν̇ − Σ_k μ_ik (Fossen), so `Cr` is not negated (unlike
+//! HydroDyn's `.ss`). Axes are whatever the caller's data use: for the MSS templates convert
+//! to MSS's z-down axes first (`crate::convention`).
+//!
+//! `matrw` writes only to a path and does not report write failures, so this module writes to
+//! a temporary file in the target directory, reads it back and compares every number with what
+//! was meant, and only then renames it over the target.
+
+use std::path::Path;
+
+use matrw::{CellArray, MatFile, MatVariable, MatlabType, NumericArray, matvar};
+
+use crate::error::{ReadError, ReadErrorKind};
+
+#[cfg(test)]
+mod tests;
+
+/// The state-space realisation of one coupling, for the `.mat` cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CouplingRealisation {
+    /// Force DOF, 0-based.
+    pub i: usize,
+    /// Motion DOF, 0-based.
+    pub k: usize,
+    /// `m × m` state matrix (rows).
+    pub a: Vec<Vec<f64>>,
+    /// Input vector (length m).
+    pub b: Vec<f64>,
+    /// Output vector (length m).
+    pub c: Vec<f64>,
+    /// Direct term (0 for fdi's strictly proper kernels).
+    pub d: f64,
+}
+
+/// What goes into the `vesselABC`-like struct.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MssRadiation {
+    /// Number of DOFs (the cells are `n_dofs × n_dofs`).
+    pub n_dofs: usize,
+    /// Infinite-frequency added mass A∞, `n_dofs × n_dofs` rows, SI.
+    pub ma: Vec<Vec<f64>>,
+    /// The couplings with a model; at most one per `(i, k)`.
+    pub couplings: Vec<CouplingRealisation>,
+}
+
+fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
+    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
+}
+
+impl MssRadiation {
+    /// Checks shapes, indices and finiteness.
+    ///
+    /// # Errors
+    /// [`ReadErrorKind::Invalid`] or [`ReadErrorKind::NonFinite`] naming the coupling.
+    pub fn validate(&self) -> Result<(), ReadError> {
+        let n = self.n_dofs;
+        if n == 0 {
+            return Err(invalid("number of DOFs", "0"));
+        }
+        if self.ma.len() != n || self.ma.iter().any(|r| r.len() != n) {
+            return Err(invalid("MA", format!("expected {n} × {n}")));
+        }
+        check_finite("MA", self.ma.iter().flatten().copied())?;
+        let mut seen = vec![false; n * n];
+        for c in &self.couplings {
+            let name = format!("coupling {}-{}", c.i + 1, c.k + 1);
+            if c.i >= n || c.k >= n {
+                return Err(invalid(name, format!("DOF outside 1..={n}")));
+            }
+            if std::mem::replace(&mut seen[c.i * n + c.k], true) {
+                return Err(invalid(name, "given twice"));
+            }
+            let m = c.a.len();
+            if m == 0 || c.a.iter().any(|r| r.len() != m) || c.b.len() != m || c.c.len() != m {
+                return Err(invalid(
+                    name,
+                    format!(
+                        "expected A m × m, B and C of length m with m ≥ 1; found A with {m} rows, B {}, C {}",
+                        c.b.len(),
+                        c.c.len()
+                    ),
+                ));
+            }
+            check_finite(
+                &name,
+                c.a.iter().flatten().chain(&c.b).chain(&c.c).chain([&c.d]).copied(),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+fn check_finite(what: &str, values: impl Iterator<Item = f64>) -> Result<(), ReadError> {
+    let mut values = values;
+    match values.find(|v| !v.is_finite()) {
+        Some(v) => Err(ReadError::new(ReadErrorKind::NonFinite {
+            what: what.into(),
+            value: v.to_string(),
+        })),
+        None => Ok(()),
+    }
+}
+
+/// A real matrix `rows` × `cols` from row-major values (MAT files are column-major).
+fn matrix(rows: usize, cols: usize, row_major: &[f64]) -> Result<MatVariable, ReadError> {
+    let col_major: Vec<f64> =
+        (0..cols).flat_map(|c| (0..rows).map(move |r| row_major[r * cols + c])).collect();
+    NumericArray::new(vec![rows, cols], MatlabType::F64(col_major), None)
+        .map(MatVariable::NumericArray)
+        .map_err(|e| invalid("matrix", format!("{e:?}")))
+}
+
+/// A real matrix as (rows, cols, row-major values).
+type Dense = (usize, usize, Vec<f64>);
+
+/// The four `n × n` cells of the realisations, in MATLAB's column-major cell order.
+type Cells = [Vec<Dense>; 4];
+
+/// (rows, cols, row-major values) of Ar, Br, Cr, Dr for every cell `{i, k}`.
+fn cells(model: &MssRadiation) -> Cells {
+    let n = model.n_dofs;
+    let mut out: Cells = std::array::from_fn(|_| vec![(1, 1, vec![0.0]); n * n]);
+    for c in &model.couplings {
+        let m = c.a.len();
+        let idx = c.i + c.k * n; // column-major cell index of {i+1, k+1}
+        out[0][idx] = (m, m, c.a.iter().flatten().copied().collect());
+        out[1][idx] = (m, 1, c.b.clone());
+        out[2][idx] = (1, m, c.c.clone());
+        out[3][idx] = (1, 1, vec![c.d]);
+    }
+    out
+}
+
+fn build(model: &MssRadiation) -> Result<MatVariable, ReadError> {
+    let n = model.n_dofs;
+    let [ar, br, cr, dr] = cells(model).map(|cell| {
+        let values: Result<Vec<MatVariable>, ReadError> =
+            cell.iter().map(|(r, c, v)| matrix(*r, *c, v)).collect();
+        values.and_then(|v| {
+            CellArray::new(vec![n, n], v)
+                .map(MatVariable::CellArray)
+                .map_err(|e| invalid("cell array", format!("{e:?}")))
+        })
+    });
+    let ma_values: Vec<f64> = model.ma.iter().flatten().copied().collect();
+    let (ar, br, cr, dr, ma) = (ar?, br?, cr?, dr?, matrix(n, n, &ma_values)?);
+    Ok(matvar!({ Ar: ar, Br: br, Cr: cr, Dr: dr, MA: ma }))
+}
+
+/// The numbers of a numeric matrix as (rows, cols, row-major values).
+fn numbers(v: &MatVariable) -> Option<Dense> {
+    let MatVariable::NumericArray(a) = v else { return None };
+    let [rows, cols] = a.dim[..] else { return None };
+    let col_major: Vec<f64> = a.real_to_vec()?;
+    if col_major.len() != rows * cols {
+        return None;
+    }
+    Some((
+        rows,
+        cols,
+        (0..rows)
+            .flat_map(|r| (0..cols).map(move |c| (r, c)))
+            .map(|(r, c)| col_major[r + c * rows])
+            .collect(),
+    ))
+}
+
+/// Reads the struct `name` of a `.mat` file this module wrote back into its cells and `MA`.
+fn read_back(bytes: &[u8], name: &str, n: usize) -> Option<(Cells, Dense)> {
+    let file = matrw::load_matfile_from_u8(bytes).ok()?;
+    let (_, var) = file.iter().find(|(k, _)| k.as_str() == name)?;
+    let MatVariable::Structure(s) = var else { return None };
+    let mut cells: Cells = Default::default();
+    for (slot, field) in cells.iter_mut().zip(["Ar", "Br", "Cr", "Dr"]) {
+        let MatVariable::CellArray(c) = s.get(field)? else { return None };
+        if c.dim != [n, n] {
+            return None;
+        }
+        *slot = c.value.iter().map(numbers).collect::<Option<Vec<_>>>()?;
+    }
+    Some((cells, numbers(s.get("MA")?)?))
+}
+
+/// Writes `model` as the struct variable `name` (e.g. `vesselABC`) of a MAT-file, atomically,
+/// after checking that the file reads back to exactly these numbers.
+///
+/// # Errors
+/// As [`MssRadiation::validate`]; [`ReadErrorKind::Invalid`] for a name MATLAB does not accept;
+/// [`ReadErrorKind::Io`] when the file cannot be written or does not read back.
+pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), ReadError> {
+    model.validate().map_err(|e| e.with_path(path))?;
+    let valid_name = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+        && name.len() <= 63
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if !valid_name {
+        return Err(invalid("MATLAB variable name", format!("`{name}`")).with_path(path));
+    }
+    let mut file = MatFile::new();
+    file.insert(name, build(model).map_err(|e| e.with_path(path))?);
+
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let io = |detail: String| ReadError::new(ReadErrorKind::Io(detail)).with_path(path);
+    let tmp = tempfile::Builder::new()
+        .prefix(".fdi-")
+        .suffix(".mat.tmp")
+        .tempfile_in(dir)
+        .map_err(|e| ReadError::io(path, &e))?
+        .into_temp_path();
+    let tmp_str =
+        tmp.to_str().ok_or_else(|| io(format!("temporary path {} is not UTF-8", tmp.display())))?;
+    matrw::save_matfile_v7(tmp_str, file, false)
+        .map_err(|e| io(format!("writing the MAT-file: {e:?}")))?;
+    let bytes = std::fs::read(&tmp).map_err(|e| ReadError::io(path, &e))?;
+    let expected =
+        (cells(model), (model.n_dofs, model.n_dofs, model.ma.iter().flatten().copied().collect()));
+    if read_back(&bytes, name, model.n_dofs).as_ref() != Some(&expected) {
+        return Err(io(
+            "the MAT-file written does not read back to the model (incomplete write?)".into()
+        ));
+    }
+    std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| ReadError::io(path, &e))?;
+    tmp.persist(path).map_err(|e| ReadError::io(path, &e.error))?;
+    Ok(())
+}
