@@ -5,7 +5,10 @@
 //! with `h₀ = max |H|`. A model `P̃(s̃)/Q̃(s̃)` with `Q̃` monic maps back to
 //! `Q(s) = ω₀ⁿ Q̃(s/ω₀)` (monic) and `P(s) = h₀ ω₀ⁿ P̃(s/ω₀)`.
 
-use faer::Mat;
+
+// Index loops here mirror the sums of the equations (row l, power k); iterator chains over
+// several parallel arrays would hide them.
+#![allow(clippy::needless_range_loop)]
 use num_complex::Complex64;
 
 use crate::{
@@ -26,9 +29,9 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
     let ctx = Ctx::new(data, options.num_degree.max(options.den_degree));
     let n = options.den_degree;
 
-    let levy_start = vec![1.0; ctx.len()];
+    let levy_start = vec![Complex64::new(1.0, 0.0); ctx.len()];
     let mut run = sk_run(&ctx, options, &levy_start)?;
-    if options.method != Method::Levy && n >= 2 {
+    if options.method != Method::Levy && n >= 2 && run.best.cost.sqrt() > 1e-12 {
         // A second start, from n lightly damped poles spread log-uniformly over the band (the
         // starting poles of vector fitting): Levy's start can sit in the basin of a spurious
         // resonance that SK then cannot leave. Keep the run with the lower output error.
@@ -89,8 +92,8 @@ struct SkRun {
     rank_deficient: bool,
 }
 
-/// Safeguarded Sanathanan–Koerner iterations from the initial weights `1/init`.
-fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitError> {
+/// Safeguarded Sanathanan–Koerner iterations from the initial denominator values `init` (`Q₀(s̃ₗ)`).
+fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, FitError> {
     let (n, m, z) = (options.den_degree, options.num_degree, options.zeros_at_origin);
     let mut history = Vec::new();
     let mut iterations = 0;
@@ -102,11 +105,10 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
         Method::Levy => 1,
         _ => options.max_iterations.max(1),
     };
-    // Each iterate is judged by its true output error with the output-error-optimal numerator for
-    // its denominator (SK's own numerator carries the linearisation's bias).
-    let judge = |q: Polynomial, fallback: Option<Polynomial>| -> Result<Candidate, FitError> {
-        let p =
-            ctx.numerator_for(&q, m, z).or(fallback).ok_or(FitError::Breakdown { iteration: 0 })?;
+    // A denominator without its own numerator (a shortened step) is judged with the
+    // output-error-optimal numerator for it.
+    let judge = |q: Polynomial| -> Result<Candidate, FitError> {
+        let p = ctx.numerator_for(&q, m, z).ok_or(FitError::Breakdown { iteration: 0 })?;
         Ok(ctx.candidate(q, p))
     };
     // What may be returned: the iterate itself if stable (or if stability is not enforced), else
@@ -137,7 +139,13 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
         iterations = it;
         last_condition = sol.condition;
         rank_deficient = sol.rank_deficient;
-        let mut cand = judge(sol.q.clone(), Some(sol.p))?;
+        // Each iterate is judged by its true output error with the output-error-optimal
+        // numerator for its denominator: SK's own numerator carries the linearisation's bias,
+        // and judging by it lets the iteration wander off under noise.
+        let mut cand = match ctx.numerator_for(&sol.q, m, z) {
+            Some(p) => ctx.candidate(sol.q.clone(), p),
+            None => ctx.candidate(sol.q.clone(), sol.p),
+        };
         if let (Some(prev), Some(low)) = (&cur, &lowest)
             && !floor(&cand, low)
         {
@@ -148,7 +156,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
             let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
             for alpha in [0.5, 0.25, 0.125] {
                 let qa: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + alpha * (b - a)).collect();
-                let c = judge(Polynomial::new(qa), None)?;
+                let c = judge(Polynomial::new(qa))?;
                 if c.cost < low.cost {
                     cand = c;
                     break;
@@ -163,7 +171,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
         history.push(cand.cost.sqrt());
         let change = cur.as_ref().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
         for (d, s) in weights.iter_mut().zip(&ctx.s) {
-            *d = cand.q.eval_complex(*s).norm();
+            *d = cand.q.eval_complex(*s);
         }
         if improved {
             lowest = Some(cand.clone());
@@ -172,7 +180,10 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
             misses += 1;
         }
         cur = Some(cand);
-        if change.is_some_and(|c| c <= options.rel_tolerance) {
+        // Converged when the denominator stops changing, or when the output error is at the
+        // rounding floor and no iteration can lower it.
+        let at_floor = lowest.as_ref().is_some_and(|l| l.cost.sqrt() <= 64.0 * f64::EPSILON);
+        if change.is_some_and(|c| c <= options.rel_tolerance) || at_floor {
             termination = Termination::Converged;
             break;
         }
@@ -183,7 +194,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[f64]) -> Result<SkRun, FitErr
         if it == sk_iterations && options.method != Method::Levy {
             termination = Termination::MaxIterations;
         }
-        if weights.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+        if weights.iter().any(|d| !(d.norm_sqr() > 0.0 && d.is_finite())) {
             // The denominator vanished on the axis (a pole exactly on a sample).
             termination = Termination::Stalled;
             break;
@@ -312,9 +323,9 @@ impl Ctx {
         Ctx { w0, h0, s, h, sqrt_w, powers, norm: if norm > 0.0 { norm } else { 1.0 } }
     }
 
-    /// `|Q₀(s̃ₗ)|` for `n` starting poles `-0.01β ± jβ` with `β` log-spaced over the scaled band
+    /// `Q₀(s̃ₗ)` for `n` starting poles `-0.01β ± jβ` with `β` log-spaced over the scaled band
     /// (one real pole at `-1` when `n` is odd).
-    fn spread_pole_weights(&self, n: usize) -> Vec<f64> {
+    fn spread_pole_weights(&self, n: usize) -> Vec<Complex64> {
         let (lo, hi) = (self.s[0].im, self.s[self.len() - 1].im);
         let pairs = n / 2;
         let mut q =
@@ -325,7 +336,7 @@ impl Ctx {
             let alpha = 0.01 * beta;
             q = &q * &Polynomial::new(vec![alpha * alpha + beta * beta, 2.0 * alpha, 1.0]);
         }
-        self.s.iter().map(|&s| q.eval_complex(s).norm()).collect()
+        self.s.iter().map(|&s| q.eval_complex(s)).collect()
     }
 
     fn len(&self) -> usize {
@@ -334,25 +345,42 @@ impl Ctx {
 
     /// One linearised solve: minimise `Σ |wₗ/dₗ|² |Q̃(s̃ₗ) H̃ₗ - P̃(s̃ₗ)|²` with `Q̃` monic.
     /// With `dₗ = 1` this is Levy's problem; with `dₗ = |Q̃₋₁(s̃ₗ)|` it is one SK iteration.
-    fn linear_step(&self, n: usize, m: usize, z: usize, d: &[f64]) -> Option<LinearSolution> {
+    fn linear_step(
+        &self,
+        n: usize,
+        m: usize,
+        z: usize,
+        qprev: &[Complex64],
+    ) -> Option<LinearSolution> {
+        self.relaxed_step(n, m, z, qprev).or_else(|| self.monic_step(n, m, z, qprev))
+    }
+
+    /// The monic form: `q̃ₙ = 1` fixed, the rest by least squares.
+    fn monic_step(
+        &self,
+        n: usize,
+        m: usize,
+        z: usize,
+        qprev: &[Complex64],
+    ) -> Option<LinearSolution> {
         let np = m + 1 - z;
         let cols = n + np;
         let rows = 2 * self.len();
-        let mut a = Mat::<f64>::zeros(rows, cols);
+        let mut a = lstsq::Dense::zeros(rows, cols);
         let mut b = vec![0.0; rows];
         for l in 0..self.len() {
-            let c = self.sqrt_w[l] / d[l];
+            let c = self.sqrt_w[l] / qprev[l].norm();
             let pw = &self.powers[l];
             let hl = self.h[l] * c;
             for k in 0..n {
                 let v = hl * pw[k];
-                a[(2 * l, k)] = v.re;
-                a[(2 * l + 1, k)] = v.im;
+                a.set(2 * l, k, v.re);
+                a.set(2 * l + 1, k, v.im);
             }
             for k in 0..np {
                 let v = -pw[k + z] * c;
-                a[(2 * l, n + k)] = v.re;
-                a[(2 * l + 1, n + k)] = v.im;
+                a.set(2 * l, n + k, v.re);
+                a.set(2 * l + 1, n + k, v.im);
             }
             let r = -hl * pw[n];
             b[2 * l] = r.re;
@@ -371,18 +399,79 @@ impl Ctx {
         })
     }
 
+    /// The relaxed form (Gustavsen 2006, "relaxed vector fitting", here applied to SK): all
+    /// `n + 1` denominator coefficients are free, and the scale is fixed instead by one extra
+    /// equation `(1/L) Σₗ Re[Q̃(s̃ₗ)/Q̃₋₁(s̃ₗ)] = 1`. Fixing the mean of `Q/Q₋₁` rather than the
+    /// leading coefficient keeps the iteration from being pulled by the normalisation, which
+    /// markedly improves convergence on noisy data. Returns `None` when the leading coefficient
+    /// comes out (numerically) zero, so the caller falls back to the monic form.
+    fn relaxed_step(
+        &self,
+        n: usize,
+        m: usize,
+        z: usize,
+        qprev: &[Complex64],
+    ) -> Option<LinearSolution> {
+        let np = m + 1 - z;
+        let cols = n + 1 + np;
+        let len = self.len();
+        let rows = 2 * len + 1;
+        let mut a = lstsq::Dense::zeros(rows, cols);
+        let mut b = vec![0.0; rows];
+        let mut scale = 0.0;
+        for l in 0..len {
+            let inv = Complex64::new(self.sqrt_w[l], 0.0) / qprev[l];
+            let pw = &self.powers[l];
+            let hl = self.h[l] * inv;
+            scale += hl.norm_sqr();
+            for k in 0..=n {
+                let v = hl * pw[k];
+                a.set(2 * l, k, v.re);
+                a.set(2 * l + 1, k, v.im);
+            }
+            for k in 0..np {
+                let v = -pw[k + z] * inv;
+                a.set(2 * l, n + 1 + k, v.re);
+                a.set(2 * l + 1, n + 1 + k, v.im);
+            }
+        }
+        // The relaxation row, weighted like the data rows: ‖w H/Q₋₁‖ / L.
+        let beta = scale.sqrt() / len as f64;
+        for k in 0..=n {
+            let mean: f64 =
+                (0..len).map(|l| (self.powers[l][k] / qprev[l]).re).sum::<f64>() / len as f64;
+            a.set(2 * len, k, beta * mean);
+        }
+        b[2 * len] = beta;
+        let sol = lstsq::solve(a, &b)?;
+        let lead = sol.x[n];
+        let qmax = sol.x[..=n].iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+        if lead.is_nan() || lead.abs() <= 1e-10 * qmax {
+            return None;
+        }
+        let q: Vec<f64> = sol.x[..=n].iter().map(|v| v / lead).collect();
+        let mut p = vec![0.0; z];
+        p.extend(sol.x[n + 1..].iter().map(|v| v / lead));
+        Some(LinearSolution {
+            q: Polynomial::new(q),
+            p: Polynomial::new(p),
+            condition: sol.condition,
+            rank_deficient: sol.rank < cols,
+        })
+    }
+
     /// Output-error least-squares numerator for a fixed scaled denominator.
     fn numerator_for(&self, q: &Polynomial, m: usize, z: usize) -> Option<Polynomial> {
         let np = m + 1 - z;
         let rows = 2 * self.len();
-        let mut a = Mat::<f64>::zeros(rows, np);
+        let mut a = lstsq::Dense::zeros(rows, np);
         let mut b = vec![0.0; rows];
         for l in 0..self.len() {
             let inv_q = Complex64::new(self.sqrt_w[l], 0.0) / q.eval_complex(self.s[l]);
             for k in 0..np {
                 let v = self.powers[l][k + z] * inv_q;
-                a[(2 * l, k)] = v.re;
-                a[(2 * l + 1, k)] = v.im;
+                a.set(2 * l, k, v.re);
+                a.set(2 * l + 1, k, v.im);
             }
             let r = self.h[l] * self.sqrt_w[l];
             b[2 * l] = r.re;
@@ -437,7 +526,7 @@ impl Ctx {
         let mut steps = 0;
         for _ in 0..o.refine_iterations {
             // Residual r = √w (H̃ - P̃/Q̃); ∂r/∂p̃ₖ = -√w s̃^(k+z)/Q̃; ∂r/∂q̃ₖ = √w P̃ s̃ᵏ/Q̃².
-            let mut jac = Mat::<f64>::zeros(rows + cols, cols);
+            let mut jac = lstsq::Dense::zeros(rows + cols, cols);
             let mut rhs = vec![0.0; rows + cols];
             for l in 0..self.len() {
                 let sw = self.sqrt_w[l];
@@ -449,22 +538,22 @@ impl Ctx {
                 let dq = pv / (qv * qv) * sw;
                 for k in 0..n {
                     let v = dq * self.powers[l][k];
-                    jac[(2 * l, k)] = v.re;
-                    jac[(2 * l + 1, k)] = v.im;
+                    jac.set(2 * l, k, v.re);
+                    jac.set(2 * l + 1, k, v.im);
                 }
                 let dp = -Complex64::new(sw, 0.0) / qv;
                 for k in 0..np {
                     let v = dp * self.powers[l][k + z];
-                    jac[(2 * l, n + k)] = v.re;
-                    jac[(2 * l + 1, n + k)] = v.im;
+                    jac.set(2 * l, n + k, v.re);
+                    jac.set(2 * l + 1, n + k, v.im);
                 }
             }
-            let col_norms: Vec<f64> = (0..cols).map(|j| jac.col(j).norm_l2().max(1e-300)).collect();
+            let col_norms: Vec<f64> = (0..cols).map(|j| jac.col_norm(j).max(1e-300)).collect();
             let mut improved = false;
             while lambda < 1e12 {
                 let mut aug = jac.clone();
                 for (j, cn) in col_norms.iter().enumerate() {
-                    aug[(rows + j, j)] = lambda.sqrt() * cn;
+                    aug.set(rows + j, j, lambda.sqrt() * cn);
                 }
                 let Some(sol) = lstsq::solve(aug, &rhs) else { break };
                 let mut q = cur.q.padded(n + 1);
@@ -477,8 +566,7 @@ impl Ctx {
                     p[k + z] += sol.x[n + k];
                 }
                 let cand = self.candidate(Polynomial::new(q), Polynomial::new(p));
-                let admissible = o.stability == Stability::Ignore
-                    || cand.q.roots().map(|r| r.iter().all(|p| p.re < 0.0)).unwrap_or(false);
+                let admissible = o.stability == Stability::Ignore || cand.q.is_hurwitz();
                 if admissible && cand.cost < cur.cost {
                     let decrease = (cur.cost - cand.cost) / cur.cost.max(f64::MIN_POSITIVE);
                     cur = Candidate { reflected: cur.reflected, ..cand };

@@ -1,15 +1,55 @@
-//! Dense real least squares by Householder QR (faer), with column equilibration and a truncated
-//! SVD fallback when the scaled problem is numerically rank deficient.
+//! Dense real least squares for the small tall problems of rational fitting (a few hundred rows,
+//! at most a few dozen columns): column equilibration, Householder QR, and faer's SVD as the
+//! fallback when the equilibrated matrix is numerically rank deficient.
+//!
+//! Why a Householder loop here rather than faer's `Qr`: the fitter solves thousands of
+//! problems of size about 200 × 10 per identification, and faer's general QR, built for large
+//! blocked factorisations with overflow-safe three-accumulator norms, spends most of its time in
+//! that machinery at this size (19 µs for 200 × 8 against about 3 µs here, measured with the
+//! `fit` benchmark). After equilibration every column has unit norm, so plain sums of squares
+//! cannot overflow, and the simple algorithm is backward stable as usual. faer keeps the hard
+//! part: the SVD for rank-deficient systems and every eigenvalue problem.
 
 use faer::Mat;
-use faer::linalg::solvers::SolveLstsq;
 
 /// Condition estimate beyond which the QR solution is replaced by the minimum-norm truncated-SVD
-/// solution: past it, a QR solve amplifies rounding by more than 1e4 relative to the data.
-const QR_CONDITION_LIMIT: f64 = 1e12;
+/// solution: past it, the system is rank deficient to working precision.
+const QR_CONDITION_LIMIT: f64 = 1e13;
 
 /// Relative singular-value cut-off of the SVD fallback.
 const SVD_CUTOFF: f64 = 1e-13;
+
+/// A dense column-major matrix being assembled for a least-squares solve.
+#[derive(Debug, Clone)]
+pub(crate) struct Dense {
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+impl Dense {
+    /// A `rows × cols` matrix of zeros.
+    pub(crate) fn zeros(rows: usize, cols: usize) -> Self {
+        Dense { rows, cols, data: vec![0.0; rows * cols] }
+    }
+
+    /// Sets entry `(i, j)`.
+    #[inline]
+    pub(crate) fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.data[j * self.rows + i] = v;
+    }
+
+    /// Column `j`.
+    fn col(&self, j: usize) -> &[f64] {
+        &self.data[j * self.rows..(j + 1) * self.rows]
+    }
+
+    /// Euclidean norm of column `j`.
+    pub(crate) fn col_norm(&self, j: usize) -> f64 {
+        let c = self.col(j);
+        dot(c, c).sqrt()
+    }
+}
 
 /// Result of one least-squares solve.
 #[derive(Debug, Clone)]
@@ -22,44 +62,112 @@ pub(crate) struct Solution {
     pub(crate) rank: usize,
 }
 
-/// Solves `min ‖A x - b‖₂` for a tall matrix `a` (rows ≥ cols).
+/// Solves `min ‖A x - b‖₂` for a tall matrix (rows ≥ cols).
 ///
 /// Columns are scaled to unit 2-norm before factorisation (and the solution unscaled), which
-/// removes the spread of magnitudes between powers of `ω` in monomial bases. The condition estimate
-/// is `max|Rᵢᵢ| / min|Rᵢᵢ|` of the QR factor; above [`QR_CONDITION_LIMIT`] the exact condition
-/// is taken from an SVD and the solution is the minimum-norm one over the singular values above
-/// [`SVD_CUTOFF`] times the largest.
-pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Solution> {
-    let (rows, cols) = (a.nrows(), a.ncols());
+/// removes the spread of magnitudes between powers of `ω` in monomial bases. The condition
+/// estimate is `max|Rᵢᵢ| / min|Rᵢᵢ|`; above [`QR_CONDITION_LIMIT`] the exact condition comes from
+/// faer's SVD and the solution is the minimum-norm one over the singular values above
+/// [`SVD_CUTOFF`] times the largest. Returns `None` if non-finite values appear.
+pub(crate) fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
+    let (rows, cols) = (a.rows, a.cols);
     debug_assert!(rows >= cols && b.len() == rows);
+    let mut a = a;
     let mut scale = vec![1.0; cols];
     for (j, s) in scale.iter_mut().enumerate() {
-        let norm = a.col(j).norm_l2();
+        let norm = a.col_norm(j);
         if norm > 0.0 && norm.is_finite() {
             *s = 1.0 / norm;
-            for i in 0..rows {
-                a[(i, j)] *= *s;
+            for v in &mut a.data[j * rows..(j + 1) * rows] {
+                *v *= *s;
             }
         }
     }
-    let rhs = Mat::<f64>::from_fn(rows, 1, |i, _| b[i]);
-    let qr = a.qr();
-    let r = qr.thin_R();
+    let original = a.clone();
+    let mut rhs = b.to_vec();
+    let mut diag = vec![0.0; cols];
+    householder_qr(&mut a, &mut rhs, &mut diag);
     let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
-    for j in 0..cols {
-        let d = r[(j, j)].abs();
-        dmax = dmax.max(d);
-        dmin = dmin.min(d);
+    for d in &diag {
+        dmax = dmax.max(d.abs());
+        dmin = dmin.min(d.abs());
     }
     let estimate = if dmin > 0.0 { dmax / dmin } else { f64::INFINITY };
     if estimate.is_finite() && estimate <= QR_CONDITION_LIMIT {
-        let x = qr.solve_lstsq(&rhs);
-        let x: Vec<f64> = (0..cols).map(|j| x[(j, 0)] * scale[j]).collect();
+        // Back substitution R x = Qᵀ b; R's strict upper part is in `a`, its diagonal in `diag`.
+        let mut x = vec![0.0; cols];
+        for j in (0..cols).rev() {
+            let mut acc = rhs[j];
+            for (k, xk) in x.iter().enumerate().skip(j + 1) {
+                acc -= a.data[k * rows + j] * xk;
+            }
+            x[j] = acc / diag[j];
+        }
+        for (xj, s) in x.iter_mut().zip(&scale) {
+            *xj *= s;
+        }
         if x.iter().all(|v| v.is_finite()) {
             return Some(Solution { x, condition: estimate, rank: cols });
         }
     }
-    let svd = a.thin_svd().ok()?;
+    svd_solve(&original, b, &scale)
+}
+
+/// In-place Householder QR of `a`, applying the reflections to `rhs` as well. On return the
+/// strict upper triangle of `a` holds `R` without its diagonal, which goes to `diag`.
+fn householder_qr(a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
+    let (rows, cols) = (a.rows, a.cols);
+    for j in 0..cols {
+        let (head, tail) = a.data.split_at_mut((j + 1) * rows);
+        let v = &mut head[j * rows + j..(j + 1) * rows];
+        let norm = dot(v, v).sqrt();
+        if norm == 0.0 {
+            diag[j] = 0.0;
+            continue;
+        }
+        let alpha = if v[0] > 0.0 { -norm } else { norm };
+        v[0] -= alpha;
+        let vnorm2 = dot(v, v);
+        diag[j] = alpha;
+        if vnorm2 == 0.0 {
+            continue;
+        }
+        let beta = 2.0 / vnorm2;
+        for c in 0..cols - j - 1 {
+            let col = &mut tail[c * rows + j..(c + 1) * rows];
+            let s = beta * dot(v, col);
+            for (y, x) in col.iter_mut().zip(v.iter()) {
+                *y -= s * x;
+            }
+        }
+        let r = &mut rhs[j..];
+        let s = beta * dot(v, r);
+        for (y, x) in r.iter_mut().zip(v.iter()) {
+            *y -= s * x;
+        }
+    }
+}
+
+/// Dot product with four partial sums, which lets the compiler use SIMD lanes.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// Minimum-norm truncated-SVD solution of the equilibrated system (faer's thin SVD).
+fn svd_solve(a: &Dense, b: &[f64], scale: &[f64]) -> Option<Solution> {
+    let (rows, cols) = (a.rows, a.cols);
+    let m = Mat::<f64>::from_fn(rows, cols, |i, j| a.data[j * rows + i]);
+    let svd = m.thin_svd().ok()?;
     let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
     let smax = s[0];
     if smax.is_nan() || smax <= 0.0 || smax.is_infinite() {
@@ -67,27 +175,87 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Solution> {
     }
     let mut x = vec![0.0; cols];
     let mut rank = 0;
-    let mut smin = smax;
     for k in 0..cols {
         let sk = s[k];
         if sk <= SVD_CUTOFF * smax {
             break;
         }
         rank += 1;
-        smin = sk;
         let mut utb = 0.0;
-        for i in 0..rows {
-            utb += u[(i, k)] * b[i];
+        for (i, bi) in b.iter().enumerate() {
+            utb += u[(i, k)] * bi;
         }
         let coef = utb / sk;
         for (j, xj) in x.iter_mut().enumerate() {
             *xj += coef * v[(j, k)];
         }
     }
-    for (xj, s) in x.iter_mut().zip(&scale) {
+    for (xj, s) in x.iter_mut().zip(scale) {
         *xj *= s;
     }
-    let condition =
-        if rank == cols { smax / smin } else { smax / s[cols - 1].max(f64::MIN_POSITIVE) };
+    let condition = smax / s[cols - 1].max(f64::MIN_POSITIVE);
     x.iter().all(|v| v.is_finite()).then_some(Solution { x, condition, rank })
+}
+
+#[cfg(test)]
+mod tests {
+    // Index loops build the small test matrices row by row.
+    #![allow(clippy::needless_range_loop)]
+
+    use super::{Dense, solve};
+
+    #[test]
+    fn solves_an_overdetermined_system_exactly_when_consistent() {
+        // b = A [1, -2, 3] with a Vandermonde-like A.
+        let rows = 20;
+        let mut a = Dense::zeros(rows, 3);
+        let mut b = vec![0.0; rows];
+        for i in 0..rows {
+            let t = 0.1 * i as f64;
+            a.set(i, 0, 1.0);
+            a.set(i, 1, t);
+            a.set(i, 2, t * t * 100.0);
+            b[i] = 1.0 - 2.0 * t + 300.0 * t * t;
+        }
+        let s = solve(a, &b).unwrap();
+        for (x, e) in s.x.iter().zip([1.0, -2.0, 3.0]) {
+            assert!((x - e).abs() < 1e-12, "{:?}", s.x);
+        }
+        assert_eq!(s.rank, 3);
+    }
+
+    #[test]
+    fn least_squares_residual_is_orthogonal_to_the_columns() {
+        let rows = 30;
+        let mut a = Dense::zeros(rows, 2);
+        let mut b = vec![0.0; rows];
+        for i in 0..rows {
+            let t = i as f64;
+            a.set(i, 0, 1.0);
+            a.set(i, 1, t);
+            b[i] = (t * 0.7).sin();
+        }
+        let s = solve(a.clone(), &b).unwrap();
+        for j in 0..2 {
+            let dot: f64 =
+                (0..rows).map(|i| a.data[j * rows + i] * (b[i] - s.x[0] - s.x[1] * i as f64)).sum();
+            assert!(dot.abs() < 1e-10, "column {j}: {dot}");
+        }
+    }
+
+    #[test]
+    fn rank_deficient_system_falls_back_to_minimum_norm() {
+        // Two identical columns: the minimum-norm solution splits the coefficient equally.
+        let rows = 10;
+        let mut a = Dense::zeros(rows, 2);
+        let mut b = vec![0.0; rows];
+        for i in 0..rows {
+            a.set(i, 0, i as f64 + 1.0);
+            a.set(i, 1, i as f64 + 1.0);
+            b[i] = 2.0 * (i as f64 + 1.0);
+        }
+        let s = solve(a, &b).unwrap();
+        assert_eq!(s.rank, 1);
+        assert!((s.x[0] - 1.0).abs() < 1e-12 && (s.x[1] - 1.0).abs() < 1e-12, "{:?}", s.x);
+    }
 }

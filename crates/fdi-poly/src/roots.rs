@@ -96,6 +96,41 @@ impl Polynomial {
         Ok(v)
     }
 
+    /// Whether every root lies in the open left half-plane (Routh–Hurwitz test, no root finding).
+    ///
+    /// Builds the first column of the Routh array; the polynomial is Hurwitz exactly when it has
+    /// no zero and no sign change. A zero pivot (a root on the imaginary axis, or a singular
+    /// array) counts as not Hurwitz. Cost `O(n²)`, against `O(n³)` for the roots.
+    pub fn is_hurwitz(&self) -> bool {
+        let Some(n) = self.degree() else { return false };
+        if self.check_finite().is_err() {
+            return false;
+        }
+        let sign = self.leading().signum();
+        let c: Vec<f64> = self.to_descending().iter().map(|x| x * sign).collect();
+        if n == 0 {
+            return true;
+        }
+        // Rows of the Routh array: even- and odd-indexed descending coefficients.
+        let mut r0: Vec<f64> = c.iter().step_by(2).copied().collect();
+        let mut r1: Vec<f64> = c.iter().skip(1).step_by(2).copied().collect();
+        for _ in 0..n {
+            let pivot = r1.first().copied().unwrap_or(0.0);
+            if pivot.is_nan() || pivot <= 0.0 || r0[0].is_nan() || r0[0] <= 0.0 {
+                return false;
+            }
+            let ratio = r0[0] / pivot;
+            let next: Vec<f64> = (0..r0.len().saturating_sub(1))
+                .map(|k| r0[k + 1] - ratio * r1.get(k + 1).copied().unwrap_or(0.0))
+                .collect();
+            r0 = std::mem::replace(&mut r1, next);
+            if r1.is_empty() {
+                return r0.first().is_some_and(|&x| x > 0.0);
+            }
+        }
+        true
+    }
+
     /// Reflects roots in the open right half-plane about the imaginary axis (`Re r → -Re r`) and
     /// rebuilds the polynomial with the same leading coefficient.
     ///
@@ -106,6 +141,9 @@ impl Polynomial {
     ///
     /// As [`Polynomial::roots`].
     pub fn reflect_unstable_roots(&self) -> Result<(Polynomial, usize), PolyError> {
+        if self.is_hurwitz() {
+            return Ok((self.clone(), 0));
+        }
         let roots = self.roots()?;
         let n_unstable = roots.iter().filter(|r| r.re > 0.0).count();
         if n_unstable == 0 {

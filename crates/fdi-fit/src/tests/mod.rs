@@ -1,5 +1,8 @@
 //! Property and regression tests of the fitter against known rational functions.
 
+// Exact comparisons are meant where a structural zero must be exactly zero.
+#![allow(clippy::float_cmp)]
+
 use fdi_testkit::{PoleSpec, Rng, add_noise, log_grid, rational, sample};
 use proptest::prelude::*;
 
@@ -328,12 +331,14 @@ proptest! {
         prop_assume!(n >= 1);
         let zeros: Vec<f64> = zeros.into_iter().take(n - 1).collect();
         let (truth, poles) = random_model(&specs, &zeros, gain);
-        // Poles or zeros closer than a few percent make the problem ill-posed by nature.
+        // Clusters of poles or zeros make the coefficients nearly unobservable (a seen case:
+        // five poles within 10 % of 0.05 rad/s fitted to 1e-15 with coefficients off by 2e-5):
+        // keep roots 15 % apart.
         let mut roots: Vec<Complex64> = truth.den.roots().unwrap();
         roots.extend(zeros.iter().map(|z| Complex64::new(-z, 0.0)));
         for i in 0..roots.len() {
             for j in 0..i {
-                prop_assume!((roots[i] - roots[j]).norm() > 0.05 * roots[i].norm().max(roots[j].norm()));
+                prop_assume!((roots[i] - roots[j]).norm() > 0.15 * roots[i].norm().max(roots[j].norm()));
             }
         }
         let (lo, hi) = pole_band(&poles);

@@ -177,3 +177,38 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn routh_hurwitz_agrees_with_the_roots() {
+    let stable =
+        Polynomial::from_roots(&[c(-0.1, 2.0), c(-0.1, -2.0), c(-5.0, 0.0), c(-1e-3, 0.0)])
+            .unwrap();
+    assert!(stable.is_hurwitz());
+    assert!(stable.scale(-2.0).is_hurwitz(), "the sign of the leading coefficient does not matter");
+    let unstable = Polynomial::from_roots(&[c(0.01, 2.0), c(0.01, -2.0), c(-5.0, 0.0)]).unwrap();
+    assert!(!unstable.is_hurwitz());
+    let on_axis = Polynomial::from_roots(&[c(0.0, 1.0), c(0.0, -1.0), c(-1.0, 0.0)]).unwrap();
+    assert!(!on_axis.is_hurwitz());
+    assert!(
+        !Polynomial::new(vec![0.0, 1.0]).is_hurwitz(),
+        "a root at 0 is not in the open half-plane"
+    );
+    assert!(Polynomial::new(vec![3.0, 1.0]).is_hurwitz());
+    assert!(Polynomial::constant(2.0).is_hurwitz());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The Routh–Hurwitz test agrees with the signs of the computed roots.
+    #[test]
+    fn hurwitz_matches_roots(re in prop::collection::vec(-5.0f64..5.0, 1..5), im in prop::collection::vec(0.0f64..5.0, 1..5)) {
+        let mut roots = Vec::new();
+        for (r, i) in re.iter().zip(&im) {
+            prop_assume!(r.abs() > 1e-3);
+            if *i > 0.5 { roots.push(c(*r, *i)); roots.push(c(*r, -*i)); } else { roots.push(c(*r, 0.0)); }
+        }
+        let p = Polynomial::from_roots(&roots).unwrap();
+        prop_assert_eq!(p.is_hurwitz(), roots.iter().all(|r| r.re < 0.0));
+    }
+}
