@@ -31,8 +31,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::atomic::write_atomic;
 use crate::error::{ReadError, ReadErrorKind};
-use crate::model::{StateSpaceFile, write_atomic};
+use crate::model::StateSpaceFile;
 
 #[cfg(test)]
 mod tests;

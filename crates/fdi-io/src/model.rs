@@ -17,6 +17,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::atomic::write_atomic;
 use crate::error::{ReadError, ReadErrorKind};
 
 #[cfg(test)]
@@ -327,29 +328,6 @@ fn shape(what: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<
         )),
         None => Ok(()),
     }
-}
-
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, synced, then
-/// renamed over `path`, so a reader never sees a partial file and a failure leaves none.
-///
-/// # Errors
-/// [`ReadErrorKind::Io`] naming `path`.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
-    use std::io::Write;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".fdi-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| ReadError::io(path, &e))?;
-    tmp.write_all(bytes)
-        .and_then(|()| tmp.as_file().sync_all())
-        .map_err(|e| ReadError::io(path, &e))?;
-    tmp.persist(path).map_err(|e| ReadError::io(path, &e.error))?;
-    Ok(())
 }
 
 /// The model as pretty-printed JSON (what `--json` prints and [`write_json`] writes).

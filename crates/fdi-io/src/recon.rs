@@ -18,8 +18,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::atomic::write_atomic;
 use crate::error::{ReadError, ReadErrorKind};
-use crate::model::write_atomic;
 
 #[cfg(test)]
 mod tests;
