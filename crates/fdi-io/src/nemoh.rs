@@ -644,7 +644,7 @@ fn dof_labels(force: &[Option<(usize, usize)>], n: usize) -> (Vec<String>, Vec<S
     };
     let mut bodies: Vec<usize> = pairs.iter().map(|&(b, _)| b).collect();
     bodies.dedup();
-    let rigid = n % 6 == 0
+    let rigid = n.is_multiple_of(6)
         && pairs.iter().enumerate().all(|(p, &(b, m))| m == p % 6 + 1 && b == pairs[p - p % 6].0);
     if rigid && bodies.len() == n / 6 {
         let names = bodies.iter().map(|b| format!("Body {b}")).collect();

@@ -1,5 +1,8 @@
 //! Tests of the explicit conversions on hand-built databases.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+
 use super::*;
 use crate::testutil::sample;
 

@@ -1,5 +1,8 @@
 //! Tests of the fdi CSV layout: snippets per rule, exact errors, the fixture and round trips.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+
 use std::path::Path;
 
 use super::*;

@@ -1,5 +1,8 @@
 //! Tests of the Nemoh reader: snippets per quirk, the v2 and v3 fixtures, the real ellipsoid.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+
 use std::path::{Path, PathBuf};
 
 use super::*;

@@ -1,5 +1,8 @@
 //! Tests of the tool-neutral JSON: round trips, the layout, defaults and every validation error.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+
 use super::*;
 use crate::testutil::sample;
 
@@ -179,5 +182,23 @@ fn shape_and_value_errors_name_the_json_path() {
     assert_eq!(
         err(&MINIMAL.replace("[0.5, 1.0]", "[0.5, 1e999]")),
         "line 1: number out of range (column 68)"
+    );
+}
+
+#[test]
+fn fixture_written_like_another_tool() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/json/other-tool.json");
+    let db = read(&path).unwrap();
+    assert_eq!(db.n_dofs(), 2);
+    assert_eq!(db.dof_labels, ["Heave", "Pitch"]);
+    assert_eq!(db.omega, [0.5, 1.0, 2.0]);
+    assert_eq!(db.added_mass.coupling(0, 1), [-1.3e6, -1.2e6, -1.1e6]);
+    assert_eq!(db.damping.get(1, 1, 2), 2.0e7);
+    assert_eq!(db.a_inf.as_ref().unwrap().get(1, 1), 4.0e8);
+    assert_eq!(db.source.format, Format::Json);
+    let e = read(&path.with_file_name("absent.json")).unwrap_err();
+    assert!(
+        e.to_string().starts_with(&format!("{}: ", path.with_file_name("absent.json").display()))
     );
 }

@@ -1,5 +1,8 @@
 //! Tests of format detection and of the dispatching reader on the fixtures.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+
 use std::path::{Path, PathBuf};
 
 use super::*;

@@ -1,6 +1,11 @@
 //! Tests of the VERES `.re7` reader: the v1 and v2 fixtures (two speeds each), error messages,
 //! and the real ShipX supply vessel.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+// Fixture files hold rounded periods and frequencies such as 3.14159; they are data, not π.
+#![allow(clippy::approx_constant)]
+
 use std::path::{Path, PathBuf};
 
 use super::*;
@@ -17,7 +22,7 @@ fn close(got: f64, want: f64) -> bool {
     (got - want).abs() <= 1e-8 * want.abs()
 }
 
-/// The fixtures' added mass (see the generator notes in tests/data/README.md).
+/// The fixtures' added mass (see tests/data/veres/README.md).
 fn added(speed_idx: usize, f: usize, i: usize, k: usize) -> f64 {
     let base = match (i, k) {
         (1, 1) => 2.0e6,

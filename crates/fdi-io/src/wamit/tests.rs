@@ -1,6 +1,11 @@
 //! Tests of the WAMIT `.1` reader: one inline snippet per quirk, the hand-written fixtures in
 //! `tests/data/wamit/`, and the real MSS FPSO when `../shared/data` is present.
 
+// Exact comparisons are intended: the values are read or copied, not computed.
+#![allow(clippy::float_cmp)]
+// Fixture files hold rounded periods and frequencies such as 3.14159; they are data, not π.
+#![allow(clippy::approx_constant)]
+
 use std::path::{Path, PathBuf};
 
 use super::*;
