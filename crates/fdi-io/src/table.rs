@@ -126,6 +126,20 @@ impl LongTable {
         keys.dedup();
         let n_freqs = keys.len();
         text::check_size(n_dofs, n_freqs)?;
+        // A few rows with a huge index would still make the dense arrays large: allow at most
+        // 1024 dense values per row read (a file listing only the diagonal of 1000 DOFs needs
+        // 1000), or 2²⁰ values whatever the rows.
+        let dense = n_dofs * n_dofs * n_freqs.max(1);
+        if dense > (1 << 20) && dense / 1024 > self.rows.len() {
+            return Err(ReadError::new(ReadErrorKind::Invalid {
+                what: "DOF indices".into(),
+                detail: format!(
+                    "the largest index is {n_dofs} but the file has only {} rows; {n_dofs} × {n_dofs} couplings × {n_freqs} \
+                     frequencies would need {dense} values (a corrupt index?)",
+                    self.rows.len()
+                ),
+            }));
+        }
         let mut added_mass = Coefficients::zeros(n_dofs, n_freqs);
         let mut damping = Coefficients::zeros(n_dofs, n_freqs);
         let mut has_data = vec![false; n_dofs * n_dofs];

@@ -236,6 +236,12 @@ fn huge_indices_do_not_allocate() {
         err(&many),
         "unsupported: 1002 × 1002 couplings × 200 frequencies exceed the limit of 16777216 values"
     );
+    let few: String = (1..=4).map(|p| format!("{p}.0 1000 1000 1.0 0.1\n")).collect();
+    assert_eq!(
+        err(&few),
+        "invalid DOF indices: the largest index is 1002 but the file has only 4 rows; 1002 × 1002 couplings × 4 \
+         frequencies would need 4016016 values (a corrupt index?)"
+    );
 }
 
 #[test]
