@@ -359,6 +359,38 @@ impl<'a> Reader<'a> {
             .collect())
     }
 
+    /// At forward speed, Capytaine solves the radiation problems at the encounter frequency
+    /// ω_e, stored in `encounter_omega(forward_speed, wave_direction, <freq dim>)` while the
+    /// main axis stays the wave frequency: the radiation coefficients belong to ω_e.
+    fn encounter_omega(&mut self, dim: &str, omega: Vec<f64>) -> Result<Vec<f64>, ReadError> {
+        let Some(var) = self.variable("encounter_omega")? else {
+            self.warnings.push(Warning {
+                line: None,
+                code: "wave-frequency-at-speed".into(),
+                message: "forward speed is not zero but the file has no `encounter_omega`; \
+                          the frequencies are taken as given (wave frequencies)"
+                    .into(),
+            });
+            return Ok(omega);
+        };
+        let dims: Vec<(&str, u64)> =
+            var.dimensions().iter().map(|d| (d.name.as_str(), d.size)).collect();
+        if let Some(&(other, size)) = dims.iter().find(|&&(d, size)| d != dim && size != 1) {
+            return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+                "`encounter_omega` varies along `{other}` ({size} values); select one heading and speed before exporting"
+            ))));
+        }
+        let along = dims.iter().any(|&(d, _)| d == dim);
+        let values = self.read_float(var)?;
+        if !along || values.len() != omega.len() {
+            return Err(invalid(
+                "variable `encounter_omega`",
+                format!("expected one value per `{dim}` entry, found dimensions {dims:?}"),
+            ));
+        }
+        Ok(values)
+    }
+
     fn run(mut self) -> Result<HydroDatabase, ReadError> {
         let am_var = self
             .variable("added_mass")?
@@ -405,7 +437,11 @@ impl<'a> Reader<'a> {
         let bd = self.read_radiation(bd_var, &dims, &sizes)?;
         let rad_labels = self.read_labels("radiating_dof", n_r)?;
         let inf_labels = self.read_labels("influenced_dof", n_i)?;
-        let omega_raw = self.read_omega(freq_dim, n_f)?;
+        let mut omega_raw = self.read_omega(freq_dim, n_f)?;
+        let at_speed = self.read_scalar("forward_speed")?.is_some_and(|u| u != 0.0);
+        if at_speed {
+            omega_raw = self.encounter_omega(freq_dim, omega_raw)?;
+        }
         self.check_complex()?;
 
         // DOFs: the force (influenced) DOFs in file order, then radiating-only ones.
@@ -583,6 +619,9 @@ impl<'a> Reader<'a> {
             ("netcdf_format".to_string(), format_name(self.file.format()).to_string()),
             ("frequency_dimension".to_string(), freq_dim.to_string()),
         ];
+        if at_speed {
+            metadata.push(("frequency".to_string(), "encounter".to_string()));
+        }
         for attr in ["capytaine_version", "method", "green_function"] {
             if let Some(s) = self.file.global_attribute(attr).ok().and_then(|a| a.value.as_string())
             {

@@ -1019,3 +1019,47 @@ fn real_sphere_file() {
     // Surge-pitch coupling from the rotation centre: symmetric and nonzero.
     assert!(db.added_mass.get(4, 0, 416) > 1e5);
 }
+
+#[test]
+fn forward_speed_uses_the_encounter_frequency() {
+    // Capytaine at U = 1 m/s, one heading: `encounter_omega(forward_speed, wave_direction, omega)`.
+    let build = |with_encounter: bool, headings: usize| {
+        let mut nc = Nc3::default();
+        nc.dim("omega", 2);
+        nc.labels("radiating_dof", &["Heave"]);
+        nc.labels("influenced_dof", &["Heave"]);
+        nc.dim("forward_speed", 1);
+        nc.dim("wave_direction", headings);
+        let dims = ["omega", "radiating_dof", "influenced_dof"];
+        nc.var("added_mass", &dims, Data::F64(vec![10.0, 20.0]));
+        nc.var("radiation_damping", &dims, Data::F64(vec![1.0, 2.0]));
+        nc.var("omega", &["omega"], Data::F64(vec![0.5, 1.0]));
+        nc.var("forward_speed", &["forward_speed"], Data::F64(vec![1.0]));
+        if with_encounter {
+            let values: Vec<f64> = (0..headings)
+                .flat_map(|h| [0.474_515_8 + h as f64, 0.898_063_2 + h as f64])
+                .collect();
+            nc.var(
+                "encounter_omega",
+                &["forward_speed", "wave_direction", "omega"],
+                Data::F64(values),
+            );
+        }
+        nc.to_bytes()
+    };
+    let db = parse(&build(true, 1)).unwrap();
+    assert_eq!(db.omega, vec![0.474_515_8, 0.898_063_2]);
+    assert_eq!(db.forward_speed, 1.0);
+    assert_eq!(db.added_mass.get(0, 0, 1), 20.0);
+    assert!(db.source.metadata.contains(&("frequency".into(), "encounter".into())));
+    let db = parse(&build(false, 1)).unwrap();
+    assert_eq!(db.omega, vec![0.5, 1.0]);
+    assert_eq!(db.warnings[0].code, "wave-frequency-at-speed");
+    assert_eq!(
+        err_kind(&build(true, 2)),
+        ReadErrorKind::Unsupported(
+            "`encounter_omega` varies along `wave_direction` (2 values); select one heading and speed before exporting"
+                .into()
+        )
+    );
+}
