@@ -739,8 +739,13 @@ mod mutation {
         spec.bytes()
     }
 
+    /// 256 cases by default; `FDI_FUZZ_CASES=N` runs a longer campaign.
+    fn cases() -> u32 {
+        std::env::var("FDI_FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)
+    }
+
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(256))]
+        #![proptest_config(ProptestConfig::with_cases(cases()))]
 
         #[test]
         fn byte_flips_never_panic(flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6)) {
@@ -753,6 +758,21 @@ mod mutation {
             if let Ok(db) = parse(&bytes) {
                 prop_assert_eq!(db.added_mass.values.len(), db.n_dofs() * db.n_dofs() * db.n_freqs());
                 prop_assert!(db.omega.windows(2).all(|w| w[0] < w[1]));
+            }
+        }
+
+        #[test]
+        fn byte_flips_of_the_netcdf4_fixture_never_panic(
+            flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
+        ) {
+            let Some(path) = fixture("sphere_nc4.nc") else { return Ok(()) };
+            let mut bytes = std::fs::read(path).unwrap();
+            for (at, v) in flips {
+                let n = bytes.len();
+                bytes[at.index(n)] = v;
+            }
+            if let Ok(db) = parse(&bytes) {
+                prop_assert_eq!(db.added_mass.values.len(), db.n_dofs() * db.n_dofs() * db.n_freqs());
             }
         }
 
