@@ -16,9 +16,200 @@ pub(crate) struct Cli {
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub(crate) enum Command {
+    /// Identify radiation-force models of every coupling in a hydrodynamic file.
+    Fit(Box<FitArgs>),
+    /// Show what a hydrodynamic file holds.
+    Inspect(InspectArgs),
+    /// Convert a hydrodynamic file to fdi's tool-neutral JSON.
+    Convert(ConvertArgs),
+    /// Run the whole job on the embedded demo vessel and write the report.
+    Demo(DemoArgs),
     /// Generic rational fits of a measured frequency response.
     #[command(subcommand)]
     Fresp(FrespCommand),
+}
+
+/// Input file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum FormatArg {
+    /// Detect from content and extension.
+    Auto,
+    /// WAMIT `.1` (with `.out`/`.cfg` beside it).
+    Wamit,
+    /// ShipX/VERES `.re7`.
+    Veres,
+    /// Nemoh `RadiationCoefficients.tec`.
+    Nemoh,
+    /// Capytaine NetCDF `.nc`.
+    Capytaine,
+    /// fdi's CSV layout (docs/hydro-db-csv.md).
+    Csv,
+    /// fdi's tool-neutral JSON (docs/hydro-db-json.md).
+    Json,
+}
+
+impl FormatArg {
+    /// The reader's format, `None` for auto-detection.
+    pub(crate) fn to_format(self) -> Option<fdi_io::Format> {
+        match self {
+            FormatArg::Auto => None,
+            FormatArg::Wamit => Some(fdi_io::Format::Wamit),
+            FormatArg::Veres => Some(fdi_io::Format::Veres),
+            FormatArg::Nemoh => Some(fdi_io::Format::Nemoh),
+            FormatArg::Capytaine => Some(fdi_io::Format::Capytaine),
+            FormatArg::Csv => Some(fdi_io::Format::Csv),
+            FormatArg::Json => Some(fdi_io::Format::Json),
+        }
+    }
+}
+
+/// How a hydrodynamic file is read (shared by `fit`, `inspect` and `convert`).
+#[derive(Debug, Clone, Args)]
+pub(crate) struct ReadArgs {
+    /// Input format (default: detected from content and extension).
+    #[arg(long, value_enum)]
+    pub(crate) format: Option<FormatArg>,
+    /// Water density used to dimensionalise nondimensional formats (WAMIT), kg/m³ [default: 1025].
+    #[arg(long, value_name = "RHO")]
+    pub(crate) rho: Option<f64>,
+    /// WAMIT length scale ULEN, m (default: from the .out file, else 1).
+    #[arg(long, value_name = "L")]
+    pub(crate) ulen: Option<f64>,
+    /// Forward speed to read from multi-speed files (VERES), m/s [default: 0].
+    #[arg(long, value_name = "U")]
+    pub(crate) speed: Option<f64>,
+}
+
+/// Whether A∞ is taken from the file or estimated jointly with K(s).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum AinfArg {
+    /// Use the file's infinite-frequency added mass (WA).
+    Given,
+    /// Estimate A∞ from the data (NA), as for strip-theory codes.
+    Estimate,
+}
+
+/// Order-selection rule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum OrderRuleArg {
+    /// Both R² of A and B must reach the threshold (default).
+    Both,
+    /// Either R² reaching it suffices (the original toolbox's loop).
+    Either,
+}
+
+/// Passivity handling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub(crate) enum PassivityArg {
+    /// Exact test of every diagonal model, reported.
+    Check,
+    /// The lowest order meeting R² that is also passive.
+    Select,
+    /// Make non-passive diagonal models passive with the least loss of accuracy.
+    Enforce,
+}
+
+/// Arguments of `fdi fit`.
+#[derive(Debug, Args)]
+pub(crate) struct FitArgs {
+    /// Hydrodynamic file (WAMIT .1, Capytaine .nc, Nemoh .tec, VERES .re7, CSV, JSON).
+    pub(crate) input: PathBuf,
+    /// How to read the input.
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// A∞ from the file (given) or estimated (default: given when the file has it).
+    #[arg(long, value_enum)]
+    pub(crate) ainf: Option<AinfArg>,
+    /// Couplings to identify: `all` (with data), `diag`, or a list `3-3,5-3` (1-based force-motion).
+    #[arg(long, value_name = "SET")]
+    pub(crate) couplings: Option<String>,
+    /// Largest order tried [default: 20].
+    #[arg(long, value_name = "N")]
+    pub(crate) max_order: Option<usize>,
+    /// R² threshold of the order selection [default: 0.99].
+    #[arg(long, value_name = "R2")]
+    pub(crate) r2: Option<f64>,
+    /// Order-selection rule [default: both].
+    #[arg(long, value_enum)]
+    pub(crate) order_rule: Option<OrderRuleArg>,
+    /// Fixed order of a coupling, e.g. `--order 3-3=4` (repeatable).
+    #[arg(long = "order", value_name = "I-K=N")]
+    pub(crate) orders: Vec<String>,
+    /// Least-squares method [default: sk].
+    #[arg(long, value_enum)]
+    pub(crate) method: Option<MethodArg>,
+    /// Lowest frequency used, rad/s.
+    #[arg(long, value_name = "W")]
+    pub(crate) wmin: Option<f64>,
+    /// Highest frequency used, rad/s.
+    #[arg(long, value_name = "W")]
+    pub(crate) wmax: Option<f64>,
+    /// Remove the sample nearest to W rad/s from a coupling, e.g. `--drop 3-3@2.51`, or from all
+    /// couplings with `*@2.51` (repeatable).
+    #[arg(long = "drop", value_name = "I-K@W")]
+    pub(crate) drops: Vec<String>,
+    /// Detect and remove wild points (isolated spikes, negative diagonal damping), reporting each.
+    #[arg(long)]
+    pub(crate) auto_clean: bool,
+    /// Passivity handling of the diagonal couplings [default: check].
+    #[arg(long, value_enum)]
+    pub(crate) passivity: Option<PassivityArg>,
+    /// TOML file with the same options, and per-coupling ones (command-line flags win).
+    #[arg(long, value_name = "FILE")]
+    pub(crate) config: Option<PathBuf>,
+    /// Model file to write (`.json`, or `.msgpack` for MessagePack).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub(crate) output: Option<PathBuf>,
+    /// Self-contained HTML report to write.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) report: Option<PathBuf>,
+    /// OpenFAST HydroDyn state-space file to write.
+    #[arg(long, value_name = "FILE")]
+    pub(crate) hydrodyn: Option<PathBuf>,
+    /// Print the model document as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub(crate) json: bool,
+    /// Run on one thread (the result is the same).
+    #[arg(long)]
+    pub(crate) single_thread: bool,
+}
+
+/// Arguments of `fdi inspect`.
+#[derive(Debug, Args)]
+pub(crate) struct InspectArgs {
+    /// Hydrodynamic file.
+    pub(crate) input: PathBuf,
+    /// How to read the input.
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// Print one JSON object instead of the text summary.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+/// Arguments of `fdi convert`.
+#[derive(Debug, Args)]
+pub(crate) struct ConvertArgs {
+    /// Hydrodynamic file.
+    pub(crate) input: PathBuf,
+    /// How to read the input.
+    #[command(flatten)]
+    pub(crate) read: ReadArgs,
+    /// Output JSON file (tool-neutral database, docs/hydro-db-json.md); `-` for stdout.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub(crate) output: PathBuf,
+}
+
+/// Arguments of `fdi demo`.
+#[derive(Debug, Args)]
+pub(crate) struct DemoArgs {
+    /// Directory for the model, report and HydroDyn files [default: fdi-demo].
+    #[arg(long, value_name = "DIR", default_value = "fdi-demo")]
+    pub(crate) out_dir: PathBuf,
 }
 
 /// `fdi fresp ...`
@@ -29,7 +220,8 @@ pub(crate) enum FrespCommand {
 }
 
 /// Estimation method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub(crate) enum MethodArg {
     /// Levy's linearised least squares (one solve).
     Levy,

@@ -8,7 +8,6 @@
 //! The page is built from plain data ([`ReportData`]) filled by the fit command, so this module
 //! knows nothing about fitting. Reconstruction follows the method: K(jω) = B + jω(A − A∞) (10),
 //! Â = A∞ + Im K̂(jω)/ω, B̂ = Re K̂(jω).
-#![allow(dead_code)] // wired up by the fit command
 
 mod svg;
 #[cfg(test)]

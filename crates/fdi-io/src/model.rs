@@ -118,7 +118,7 @@ pub struct CouplingModel {
     /// Frequency bands `[ω_lo, ω_hi]` (rad/s) where Re K̂(jω) < 0 (empty when passive or not
     /// checked).
     #[serde(default)]
-    pub negative_bands: Vec<[f64; 2]>,
+    pub negative_bands: Vec<(f64, Option<f64>)>,
     /// RMS relative error of K̂(jω) against the data on the points kept, when computed.
     #[serde(default)]
     pub rms_rel_error: Option<f64>,
@@ -226,7 +226,7 @@ impl ModelFile {
             finite(&at("r2_a"), [c.r2_a])?;
             finite(&at("r2_b"), [c.r2_b])?;
             finite(&at("dropped"), c.dropped.iter().copied())?;
-            finite(&at("negative_bands"), c.negative_bands.iter().flatten().copied())?;
+            finite(&at("negative_bands"), c.negative_bands.iter().flat_map(|(lo, hi)| std::iter::once(*lo).chain(*hi)))?;
             finite(&at("rms_rel_error"), c.rms_rel_error)?;
             for (s_idx, s) in c.order_scan.iter().enumerate() {
                 finite(&at(&format!("order_scan[{s_idx}]")), [s.r2_a, s.r2_b])?;

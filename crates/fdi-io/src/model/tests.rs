@@ -62,7 +62,7 @@ pub(crate) fn sample() -> ModelFile {
         passive: None,
         dropped: vec![],
         order_scan: vec![],
-        negative_bands: vec![[1.0, 2.0]],
+        negative_bands: vec![(1.0, Some(2.0)), (3.0, None)],
         rms_rel_error: None,
         n_points: None,
     });
@@ -141,7 +141,7 @@ fn fields_added_later_default_and_unknown_fields_are_ignored() {
     c.remove("n_points");
     c.insert("a_field_from_the_future".into(), serde_json::json!(1));
     let m = parse_json(&v.to_string()).unwrap();
-    assert_eq!(m.couplings[0].negative_bands, Vec::<[f64; 2]>::new());
+    assert_eq!(m.couplings[0].negative_bands, Vec::<(f64, Option<f64>)>::new());
     assert_eq!(m.couplings[0].rms_rel_error, None);
 }
 
