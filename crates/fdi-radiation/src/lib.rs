@@ -1,1 +1,102 @@
-//! fdi-radiation (under construction).
+//! Identification of radiation-force (fluid-memory) models of ships and offshore structures
+//! from frequency-domain hydrodynamic data, after Perez & Fossen (2009).
+//!
+//! From the added mass `A(ω)`, the potential damping `B(ω)` and, when the hydrodynamic code
+//! provides it, the infinite-frequency added mass `A∞` of a coupling `(i, k)`, this crate finds a
+//! rational kernel `K(s) = P(s)/Q(s)` of the convolution term of Cummins' equation that a simulator
+//! can trust: an exact zero at s = 0, relative degree 1, stable, and (for the diagonal couplings)
+//! passive; then realises it as a state-space system and assembles the whole 6N × 6N matrix.
+//!
+//! # Layering
+//!
+//! Builds on fdi-fit (rational frequency-response fitting) and fdi-poly (polynomials, roots,
+//! the exact passivity polynomial). Knows nothing about file formats: readers and writers live
+//! in fdi-io, which converts its databases into [`RadiationData`] / [`MatrixData`]. Sans-IO and
+//! deterministic; the only parallelism is across couplings in [`identify_matrix`].
+//!
+//! # Entry points
+//!
+//! - [`identify`] (A∞ given, the toolbox's "WA") and [`identify_estimating_a_inf`] (A∞ unknown,
+//!   "NA") for one coupling, configured by [`RadiationOptions`]; they return a [`RadiationModel`]
+//!   with the order scan, R² of the reconstructed added mass and damping (eq. 23), the exact
+//!   [`PassivityReport`], and [`RadiationModel::to_state_space`].
+//! - [`passivity`]: the exact test over all ω ≥ 0 and the constrained re-estimation used by
+//!   [`PassivityMode::Enforce`].
+//! - [`identify_matrix`] over a [`MatrixData`], returning a [`MatrixModel`] with the assembled
+//!   [`MimoStateSpace`] and [`MatrixModel::mimo_passivity`].
+//! - [`time`]: `K(t)` from the damping by (9) and the comparison with the model's impulse response.
+//!
+//! Conventions: `K(jω) = B(ω) + jω[A(ω) − A∞]` (eq. 10 with the sign of the original code, not
+//! the report's appendix), frequencies in rad/s, polynomial coefficients in ascending powers
+//! (see [`fdi_fit::Polynomial`]), SI units throughout.
+//!
+//! ```
+//! use fdi_radiation::{identify, PassivityMode, RadiationData, RadiationOptions};
+//! use fdi_poly::{Polynomial, RationalFunction};
+//!
+//! // Heave-like kernel K(s) = 4e6 s (s + 0.3) / ((s + 0.5)(s² + 0.6 s + 0.8)), A∞ = 1.7e8 kg.
+//! let num = Polynomial::new(vec![0.0, 1.2e6, 4e6]);
+//! let den = &Polynomial::new(vec![0.5, 1.0]) * &Polynomial::new(vec![0.8, 0.6, 1.0]);
+//! let k = RationalFunction::new(num, den);
+//! let omega: Vec<f64> = (0..60).map(|l| 0.04 * 1.07f64.powi(l)).collect();
+//! let added_mass = omega.iter().map(|&w| 1.7e8 + k.eval_jw(w).im / w).collect();
+//! let damping = omega.iter().map(|&w| k.eval_jw(w).re).collect();
+//! let data = RadiationData::new(omega, added_mass, damping)?;
+//!
+//! let mut options = RadiationOptions::default();
+//! options.passivity = PassivityMode::Check;
+//! let model = identify(&data, 1.7e8, &options)?;
+//! assert_eq!(model.order, 3);
+//! assert!(model.r2_a.min(model.r2_b) > 0.9999);
+//! assert!(model.stable);
+//! let ss = model.to_state_space();
+//! assert_eq!(ss.n_states, 3);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # References
+//!
+//! - T. Perez and T. I. Fossen, "A Matlab toolbox for parametric identification of
+//!   radiation-force models of ships and offshore structures", Modeling, Identification and
+//!   Control 30(1), 2009.
+//! - T. Perez and T. I. Fossen, "Joint identification of infinite-frequency added mass and
+//!   fluid-memory models of marine structures", Modeling, Identification and Control 29(3), 2008.
+//! - E. C. Levy, "Complex-curve fitting", IRE Trans. Automatic Control 4 (1959).
+//! - C. K. Sanathanan and J. Koerner, "Transfer function synthesis as a ratio of two complex
+//!   polynomials", IEEE Trans. Automatic Control 8 (1963).
+//! - C. L. Lawson and R. J. Hanson, *Solving Least Squares Problems*, Prentice-Hall 1974
+//!   (NNLS and least-distance programming, used for passivity enforcement).
+//! - W. E. Cummins, "The impulse response function and ship motions", Schiffstechnik 9 (1962);
+//!   T. F. Ogilvie, "Recent progress toward the understanding and prediction of ship motions",
+//!   5th Symposium on Naval Hydrodynamics (1964).
+
+mod data;
+mod error;
+mod identify;
+mod lstsq;
+mod matrix;
+mod model;
+mod nnls;
+mod options;
+pub mod passivity;
+mod statespace;
+mod structured;
+pub mod time;
+
+pub use data::RadiationData;
+pub use error::{DataError, RadiationError};
+pub use fdi_fit::{Complex64, FitReport, Method, Polynomial, RationalFunction, Termination};
+pub use identify::{identify, identify_estimating_a_inf};
+pub use matrix::{
+    CouplingFailure, CouplingModel, CouplingOverride, MatrixData, MatrixModel, MatrixOptions,
+    MimoPassivity, MimoStateSpace, StateBlock, identify_matrix,
+};
+pub use model::{
+    EnforcementReport, MinRealPart, OrderScanEntry, OrderSelection, PassivityReport,
+    RadiationModel, Reconstruction, RefinementReport, r_squared, reconstruct_kernel,
+};
+pub use options::{NaStructure, OrderRule, PassivityMode, RadiationOptions, Weighting};
+pub use statespace::{Realization, StateSpace};
+
+#[cfg(test)]
+mod tests;

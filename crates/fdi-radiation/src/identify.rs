@@ -1,0 +1,418 @@
+//! The per-coupling drivers: WA (A∞ given) and NA (A∞ estimated), with the order search.
+//!
+//! For each order `n` the drivers
+//! 1. fit the data with fdi-fit (Sanathanan–Koerner by default, poles reflected into the left
+//!    half-plane): WA fits `K(jω) = B + jω(A − A∞)` (10) by `s P'(s)/Q(s)`, `deg P' = n − 2`;
+//!    NA fits `A(jω) = A + B/(jω)` (26) by `R(s)/Q(s)`, `deg R = deg Q = n` (29);
+//! 2. keep the denominator `Q` and re-estimate the numerator by linear least squares in the
+//!    structured form `a + P'(s)/Q(s)` (`a = 0` for WA, `a = Â∞` for NA), so that relative
+//!    degree 1 of `K(s) = s P'(s)/Q(s)` holds for the estimate itself (see [`NaStructure`]);
+//! 3. refine `(a, P', Q)` by Levenberg–Marquardt on `(1 − R²_A) + (1 − R²_B)`, keeping `Q` stable
+//!    ([`RadiationOptions::refine`]);
+//! 4. compute R² of the reconstructed added mass and damping (23) and, unless passivity is
+//!    ignored, the exact passivity test.
+//!
+//! The search stops at the smallest order the [`OrderRule`](crate::OrderRule) accepts (and that
+//! is passive, with [`PassivityMode::Select`]).
+
+use fdi_fit::{FitOptions, FrequencyResponse, Stability};
+
+use crate::model::{
+    OrderScanEntry, OrderSelection, RefinementReport, r_squared, reconstruct_kernel,
+};
+use crate::options::{NaStructure, PassivityMode, Weighting};
+use crate::passivity::{self, check_passivity};
+use crate::structured::{Problem, total_sum_of_squares};
+use crate::{
+    Complex64, DataError, EnforcementReport, RadiationData, RadiationError, RadiationModel,
+    RadiationOptions,
+};
+use fdi_fit::{FitReport, Polynomial, RationalFunction};
+
+/// Identifies the fluid-memory model of one coupling when the infinite-frequency added mass
+/// `a_inf` is known (the toolbox's "WA" case).
+///
+/// # Errors
+///
+/// [`RadiationError::NonFiniteAInf`], [`RadiationError::InvalidOrders`],
+/// [`RadiationError::InvalidThreshold`], [`DataError::AllZero`] (wrapped),
+/// [`RadiationError::TooFewFrequencies`] when even the smallest order has more parameters than
+/// real equations, and the fit and root-finding errors of the layers below.
+///
+/// # Examples
+///
+/// ```
+/// use fdi_radiation::{identify, RadiationData, RadiationOptions};
+/// use fdi_poly::{Polynomial, RationalFunction};
+///
+/// // Data from K(s) = (3s² + 2s) / (s³ + 2s² + 2.5s + 1), A∞ = 10.
+/// let k = RationalFunction::new(Polynomial::new(vec![0.0, 2.0, 3.0]), Polynomial::new(vec![1.0, 2.5, 2.0, 1.0]));
+/// let omega: Vec<f64> = (0..80).map(|l| 0.02 * 1.08f64.powi(l)).collect();
+/// let added_mass = omega.iter().map(|&w| 10.0 + k.eval_jw(w).im / w).collect();
+/// let damping = omega.iter().map(|&w| k.eval_jw(w).re).collect();
+/// let data = RadiationData::new(omega, added_mass, damping)?;
+/// let model = identify(&data, 10.0, &RadiationOptions::default())?;
+/// assert_eq!(model.order, 3);
+/// assert!(model.r2_a > 0.999999 && model.r2_b > 0.999999);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn identify(
+    data: &RadiationData,
+    a_inf: f64,
+    options: &RadiationOptions,
+) -> Result<RadiationModel, RadiationError> {
+    if !a_inf.is_finite() {
+        return Err(RadiationError::NonFiniteAInf { value: a_inf });
+    }
+    run(data, Some(a_inf), options)
+}
+
+/// Identifies the fluid-memory model and the infinite-frequency added mass of one coupling from
+/// `A(ω)`, `B(ω)` alone (the toolbox's "NA" case, for strip-theory codes without A∞).
+///
+/// # Errors
+///
+/// As [`identify`], without the A∞ check.
+///
+/// # Examples
+///
+/// ```
+/// use fdi_radiation::{identify_estimating_a_inf, RadiationData, RadiationOptions};
+/// use fdi_poly::{Polynomial, RationalFunction};
+///
+/// let k = RationalFunction::new(Polynomial::new(vec![0.0, 2.0]), Polynomial::new(vec![1.0, 0.8, 1.0]));
+/// let omega: Vec<f64> = (1..=80).map(|l| 0.05 * l as f64).collect();
+/// let added_mass = omega.iter().map(|&w| 7.5 + k.eval_jw(w).im / w).collect();
+/// let damping = omega.iter().map(|&w| k.eval_jw(w).re).collect();
+/// let model = identify_estimating_a_inf(&RadiationData::new(omega, added_mass, damping)?, &RadiationOptions::default())?;
+/// assert!(model.a_inf_estimated);
+/// assert!((model.a_inf - 7.5).abs() < 1e-8);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn identify_estimating_a_inf(
+    data: &RadiationData,
+    options: &RadiationOptions,
+) -> Result<RadiationModel, RadiationError> {
+    run(data, None, options)
+}
+
+/// One fitted order.
+#[derive(Debug, Clone)]
+struct Candidate {
+    order: usize,
+    kernel: RationalFunction,
+    poles: Vec<Complex64>,
+    a_inf: f64,
+    r2_a: f64,
+    r2_b: f64,
+    stable: bool,
+    fit_report: FitReport,
+    refinement: Option<RefinementReport>,
+    passivity: Option<crate::PassivityReport>,
+}
+
+impl Candidate {
+    fn entry(&self) -> OrderScanEntry {
+        OrderScanEntry {
+            order: self.order,
+            r2_a: self.r2_a,
+            r2_b: self.r2_b,
+            stable: self.stable,
+            passive: self.passivity.as_ref().map(|p| p.passive),
+            a_inf: self.a_inf,
+        }
+    }
+}
+
+/// The data of one identification, prepared once for all orders.
+struct Ctx<'a> {
+    data: &'a RadiationData,
+    /// Given A∞ (WA) or `None` (NA).
+    a_inf: Option<f64>,
+    options: &'a RadiationOptions,
+    /// What fdi-fit fits: `K(jω)` (WA) or `A(jω)` (NA), with the weights of the initial fit.
+    response: FrequencyResponse,
+    problem: Problem,
+}
+
+impl<'a> Ctx<'a> {
+    fn new(
+        data: &'a RadiationData,
+        a_inf: Option<f64>,
+        options: &'a RadiationOptions,
+        max_order: usize,
+    ) -> Result<Self, RadiationError> {
+        let omega = data.omega();
+        let s_a = total_sum_of_squares(data.added_mass());
+        let s_b = total_sum_of_squares(data.damping());
+        // Weights on |ΔK(jω)|²; the NA fit works on A(jω) = K(jω)/(jω) + A∞, so it takes ω² times them.
+        let (sa, sb) = (s_a.max(f64::MIN_POSITIVE), s_b.max(f64::MIN_POSITIVE));
+        let mut u: Vec<f64> = omega
+            .iter()
+            .map(|&w| match options.weighting {
+                Weighting::Balanced => 1.0 / sb + 1.0 / (w * w * sa),
+                Weighting::Kernel => 1.0,
+                Weighting::AddedMass => 1.0 / (w * w),
+            })
+            .collect();
+        let (response, h) = match a_inf {
+            Some(a) => (
+                data.kernel_response(a),
+                data.complex_added_mass().iter().map(|v| v - a).collect::<Vec<_>>(),
+            ),
+            None => {
+                for (ul, &w) in u.iter_mut().zip(omega) {
+                    *ul *= w * w;
+                }
+                (data.complex_added_mass(), data.complex_added_mass())
+            }
+        };
+        let umax = u.iter().copied().fold(0.0, f64::max);
+        if umax.is_finite() && umax > 0.0 {
+            for ul in &mut u {
+                *ul /= umax;
+            }
+        } else {
+            u = vec![1.0; omega.len()];
+        }
+        let response = FrequencyResponse::new(omega.to_vec(), response)
+            .and_then(|r| r.with_weights(u))
+            .map_err(fdi_fit::FitError::from)?;
+        let problem = Problem::new(omega, &h, s_a, s_b, a_inf.is_none(), max_order);
+        Ok(Ctx { data, a_inf, options, response, problem })
+    }
+
+    fn n_params(&self, n: usize) -> usize {
+        // The initial fit has the most parameters: n (Q) + n − 1 (sP', WA) or n + 1 (R, NA).
+        match self.a_inf {
+            Some(_) => 2 * n - 1,
+            None => 2 * n + 1,
+        }
+    }
+
+    fn fit_order(&self, n: usize) -> Result<Candidate, RadiationError> {
+        let needed = self.n_params(n);
+        let n_freqs = self.data.n_freqs();
+        if 2 * n_freqs < needed {
+            return Err(RadiationError::TooFewFrequencies {
+                order: n,
+                needed,
+                n_freqs,
+                equations: 2 * n_freqs,
+            });
+        }
+        let o = self.options;
+        let mut fo = match self.a_inf {
+            Some(_) => {
+                let mut fo = FitOptions::new(n - 1, n);
+                fo.zeros_at_origin = 1;
+                fo.strictly_proper = true;
+                fo
+            }
+            None => FitOptions::new(n, n),
+        };
+        fo.method = o.method;
+        fo.max_iterations = o.max_iterations;
+        fo.stability = Stability::Enforce;
+        let fit = fdi_fit::fit(&self.response, &fo)?;
+        let q = &fit.model.den;
+        let q_scaled = self.problem.scale_den(q);
+        let mut refinement = None;
+        let (a_inf, kernel) = match (self.a_inf, o.na_structure) {
+            (None, NaStructure::TruncatedOriginal) => {
+                // The toolbox: Â∞ = r_n, P'' = R − Â∞ Q (degree n − 1), K = s P'' with the sⁿ term dropped.
+                let r = &fit.model.num;
+                let a = r.coeff(n);
+                let pp = r - &q.scale(a);
+                let p = Polynomial::new((0..n - 1).map(|k| pp.coeff(k)).collect());
+                (a, RationalFunction::new(p.shift_up(1), q.clone()))
+            }
+            (Some(a), _) if !o.refine => (a, fit.model.clone()),
+            _ => {
+                let start = self
+                    .problem
+                    .numerator(&q_scaled)
+                    .ok_or(RadiationError::Breakdown { stage: "numerator", order: n })?;
+                let m = if o.refine {
+                    let r = self.problem.refine(start, o.refine_iterations);
+                    refinement = Some(RefinementReport {
+                        iterations: r.steps,
+                        termination: r.termination,
+                        cost_before: r.cost_before,
+                        cost_after: r.cost_after,
+                    });
+                    r.model
+                } else {
+                    start
+                };
+                let (a, kernel) = passivity::kernel_of(&self.problem, &m);
+                (self.a_inf.unwrap_or(a), kernel)
+            }
+        };
+        self.candidate(n, kernel, a_inf, fit.report, refinement)
+    }
+
+    fn candidate(
+        &self,
+        order: usize,
+        kernel: RationalFunction,
+        a_inf: f64,
+        fit_report: FitReport,
+        refinement: Option<RefinementReport>,
+    ) -> Result<Candidate, RadiationError> {
+        let poles: Vec<Complex64> = self
+            .problem
+            .scale_den(&kernel.den)
+            .roots()?
+            .into_iter()
+            .map(|p| p * self.problem.w0)
+            .collect();
+        let stable = poles.iter().all(|p| p.re < 0.0);
+        let (r2_a, r2_b) = self.r2(&kernel, a_inf);
+        let passivity = match self.options.passivity {
+            PassivityMode::Ignore => None,
+            _ => Some(check_passivity(&kernel, self.data.omega())?),
+        };
+        Ok(Candidate {
+            order,
+            kernel,
+            poles,
+            a_inf,
+            r2_a,
+            r2_b,
+            stable,
+            fit_report,
+            refinement,
+            passivity,
+        })
+    }
+
+    fn r2(&self, kernel: &RationalFunction, a_inf: f64) -> (f64, f64) {
+        let rec = reconstruct_kernel(kernel, a_inf, self.data.omega());
+        (
+            r_squared(self.data.added_mass(), &rec.added_mass),
+            r_squared(self.data.damping(), &rec.damping),
+        )
+    }
+
+    /// Passivity enforcement of a candidate (see [`crate::passivity`]).
+    fn enforce(&self, c: &mut Candidate) -> Result<EnforcementReport, RadiationError> {
+        let bands_before =
+            c.passivity.as_ref().map(|p| p.negative_bands.clone()).unwrap_or_default();
+        let q = self.problem.scale_den(&c.kernel.den);
+        let e = passivity::enforce(&self.problem, &q, self.data.omega())
+            .ok_or(RadiationError::Breakdown { stage: "passivity enforcement", order: c.order })?;
+        let (r2_a_before, r2_b_before) = (c.r2_a, c.r2_b);
+        let mut success = false;
+        if e.success {
+            // Keep the denominator bit for bit; only the numerator (and Â∞) was re-estimated.
+            let kernel = RationalFunction::new(e.kernel.num, c.kernel.den.clone());
+            let a_inf = self.a_inf.unwrap_or(e.a);
+            let updated =
+                self.candidate(c.order, kernel, a_inf, c.fit_report.clone(), c.refinement.clone())?;
+            // The exact test of the returned kernel has the last word.
+            if updated.passivity.as_ref().is_some_and(|p| p.passive) {
+                *c = updated;
+                success = true;
+            }
+        }
+        Ok(EnforcementReport {
+            success,
+            r2_a_before,
+            r2_b_before,
+            r2_a_after: c.r2_a,
+            r2_b_after: c.r2_b,
+            bands_before,
+            rounds: e.rounds,
+            n_constraints: e.n_constraints,
+            margin: e.margin,
+        })
+    }
+}
+
+fn run(
+    data: &RadiationData,
+    a_inf: Option<f64>,
+    options: &RadiationOptions,
+) -> Result<RadiationModel, RadiationError> {
+    let orders = options.orders()?;
+    if data.is_zero() {
+        return Err(DataError::AllZero.into());
+    }
+    let ctx = Ctx::new(data, a_inf, options, *orders.end())?;
+    let fixed = options.fixed_order.is_some();
+    let mut cands: Vec<Candidate> = Vec::new();
+    let mut chosen: Option<(usize, OrderSelection)> = None;
+    let mut first_r2: Option<usize> = None;
+    for n in orders {
+        let cand = match ctx.fit_order(n) {
+            Ok(c) => c,
+            // Running out of equations ends the search; it is an error only if nothing was fitted.
+            Err(e @ RadiationError::TooFewFrequencies { .. }) if cands.is_empty() => return Err(e),
+            Err(RadiationError::TooFewFrequencies { .. }) => break,
+            Err(e) => return Err(e),
+        };
+        let idx = cands.len();
+        let meets = options.order_rule.accepts(cand.r2_a, cand.r2_b, options.r2_threshold);
+        let passive = cand.passivity.as_ref().is_some_and(|p| p.passive);
+        cands.push(cand);
+        if fixed {
+            chosen = Some((idx, OrderSelection::Fixed));
+            break;
+        }
+        if meets && first_r2.is_none() {
+            first_r2 = Some(idx);
+        }
+        if chosen.is_none() {
+            if options.passivity == PassivityMode::Select {
+                if meets && passive {
+                    chosen = Some((idx, OrderSelection::ThresholdPassive));
+                }
+            } else if meets {
+                chosen = Some((idx, OrderSelection::Threshold));
+            }
+        }
+        if chosen.is_some() && !options.scan_to_max {
+            break;
+        }
+    }
+    let (idx, selection) = match (chosen, first_r2) {
+        (Some(c), _) => c,
+        (None, Some(i)) => (i, OrderSelection::Threshold),
+        (None, None) => {
+            let key = |c: &Candidate| c.r2_a.min(c.r2_b);
+            let mut best = 0;
+            for (i, c) in cands.iter().enumerate() {
+                if key(c) > key(&cands[best]) {
+                    best = i;
+                }
+            }
+            (best, OrderSelection::BestAvailable)
+        }
+    };
+    let order_scan = cands.iter().map(Candidate::entry).collect();
+    let mut c = cands.swap_remove(idx);
+    let enforcement = match (&options.passivity, &c.passivity) {
+        (PassivityMode::Enforce, Some(p)) if !p.passive => Some(ctx.enforce(&mut c)?),
+        _ => None,
+    };
+    let omega = data.omega();
+    Ok(RadiationModel {
+        order: c.order,
+        kernel: c.kernel,
+        poles: c.poles,
+        a_inf: c.a_inf,
+        a_inf_estimated: a_inf.is_none(),
+        r2_a: c.r2_a,
+        r2_b: c.r2_b,
+        stable: c.stable,
+        selection,
+        passivity: c.passivity,
+        order_scan,
+        fit_report: c.fit_report,
+        refinement: c.refinement,
+        enforcement,
+        omega_range: (omega[0], omega[omega.len() - 1]),
+        n_freqs: data.n_freqs(),
+    })
+}

@@ -1,0 +1,497 @@
+//! The whole 6N × 6N radiation matrix: every coupling identified (in parallel), the assembled
+//! MIMO state-space system, and its passivity.
+
+use faer::{Mat, Side};
+use rayon::prelude::*;
+
+use crate::statespace::{Realization, StateSpace};
+use crate::time::{ImpulseComparison, Tail, compare_impulse};
+use crate::{
+    Complex64, DataError, PassivityMode, RadiationData, RadiationError, RadiationModel,
+    RadiationOptions, identify, identify_estimating_a_inf,
+};
+
+/// Added mass and damping of all couplings of `n_dofs` degrees of freedom (6 per body).
+///
+/// Storage is flat: the value of coupling `(i, k)` at frequency `l` is at
+/// `(i * n_dofs + k) * n_freqs + l`; `a_inf` is `n_dofs × n_dofs` row-major. Indices are zero-based
+/// (`(2, 4)` is heave–pitch, "3-5"). Units as in [`RadiationData`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatrixData {
+    n_dofs: usize,
+    omega: Vec<f64>,
+    added_mass: Vec<f64>,
+    damping: Vec<f64>,
+    a_inf: Option<Vec<f64>>,
+}
+
+impl MatrixData {
+    /// Validates and stores the data (layout in the type docs).
+    ///
+    /// # Errors
+    ///
+    /// [`RadiationError::Matrix`] for inconsistent lengths or non-finite A∞,
+    /// [`RadiationError::Data`] for invalid frequencies or non-finite values.
+    pub fn new(
+        n_dofs: usize,
+        omega: Vec<f64>,
+        added_mass: Vec<f64>,
+        damping: Vec<f64>,
+        a_inf: Option<Vec<f64>>,
+    ) -> Result<Self, RadiationError> {
+        let nf = omega.len();
+        let expected = n_dofs * n_dofs * nf;
+        if n_dofs == 0 {
+            return Err(RadiationError::Matrix { what: "n_dofs is 0".into() });
+        }
+        for (what, v) in [("added_mass", &added_mass), ("damping", &damping)] {
+            if v.len() != expected {
+                return Err(RadiationError::Matrix {
+                    what: format!(
+                        "{what} has {} values, expected {n_dofs}*{n_dofs}*{nf} = {expected}",
+                        v.len()
+                    ),
+                });
+            }
+        }
+        if let Some(a) = &a_inf {
+            if a.len() != n_dofs * n_dofs {
+                return Err(RadiationError::Matrix {
+                    what: format!("a_inf has {} values, expected {}", a.len(), n_dofs * n_dofs),
+                });
+            }
+            if let Some(idx) = a.iter().position(|v| !v.is_finite()) {
+                return Err(RadiationError::Matrix { what: format!("a_inf[{idx}] is {}", a[idx]) });
+            }
+        }
+        // Frequencies and values are validated like a single coupling.
+        RadiationData::new(omega.clone(), vec![0.0; nf], vec![0.0; nf])?;
+        for (what, v) in [("added mass", &added_mass), ("damping", &damping)] {
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                return Err(DataError::NonFinite { what, index, value: v[index] }.into());
+            }
+        }
+        Ok(MatrixData { n_dofs, omega, added_mass, damping, a_inf })
+    }
+
+    /// Number of degrees of freedom (6 per body).
+    pub fn n_dofs(&self) -> usize {
+        self.n_dofs
+    }
+
+    /// Frequencies, rad/s.
+    pub fn omega(&self) -> &[f64] {
+        &self.omega
+    }
+
+    fn range(&self, i: usize, k: usize) -> std::ops::Range<usize> {
+        assert!(
+            i < self.n_dofs && k < self.n_dofs,
+            "coupling ({i}, {k}) out of range for {} DOFs",
+            self.n_dofs
+        );
+        let nf = self.omega.len();
+        let start = (i * self.n_dofs + k) * nf;
+        start..start + nf
+    }
+
+    /// Added mass of coupling `(i, k)`.
+    ///
+    /// # Panics
+    ///
+    /// Panics if `i` or `k` is not below [`n_dofs`](Self::n_dofs).
+    pub fn added_mass(&self, i: usize, k: usize) -> &[f64] {
+        &self.added_mass[self.range(i, k)]
+    }
+
+    /// Damping of coupling `(i, k)`.
+    ///
+    /// # Panics
+    ///
+    /// As [`added_mass`](Self::added_mass).
+    pub fn damping(&self, i: usize, k: usize) -> &[f64] {
+        &self.damping[self.range(i, k)]
+    }
+
+    /// A∞ of coupling `(i, k)`, if known.
+    ///
+    /// # Panics
+    ///
+    /// As [`added_mass`](Self::added_mass).
+    pub fn a_inf(&self, i: usize, k: usize) -> Option<f64> {
+        let _ = self.range(i, k);
+        self.a_inf.as_ref().map(|a| a[i * self.n_dofs + k])
+    }
+
+    /// Whether coupling `(i, k)` has any nonzero added mass or damping.
+    ///
+    /// # Panics
+    ///
+    /// As [`added_mass`](Self::added_mass).
+    pub fn has_data(&self, i: usize, k: usize) -> bool {
+        self.added_mass(i, k).iter().chain(self.damping(i, k)).any(|&x| x != 0.0)
+    }
+
+    /// The data of coupling `(i, k)`.
+    ///
+    /// # Panics
+    ///
+    /// As [`added_mass`](Self::added_mass).
+    pub fn coupling(&self, i: usize, k: usize) -> RadiationData {
+        RadiationData::new(
+            self.omega.clone(),
+            self.added_mass(i, k).to_vec(),
+            self.damping(i, k).to_vec(),
+        )
+        .expect("validated on construction")
+    }
+}
+
+/// Per-coupling settings that override [`MatrixOptions`].
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct CouplingOverride {
+    /// Row (force) DOF, zero-based.
+    pub i: usize,
+    /// Column (motion) DOF, zero-based.
+    pub k: usize,
+    /// Fixed order instead of the search.
+    pub fixed_order: Option<usize>,
+    /// Indices (into [`MatrixData::omega`]) of wild points to drop.
+    pub drop_indices: Vec<usize>,
+    /// Frequency range to keep, rad/s.
+    pub omega_range: Option<(f64, f64)>,
+    /// Do not identify this coupling.
+    pub skip: bool,
+}
+
+impl CouplingOverride {
+    /// An override of coupling `(i, k)` that changes nothing yet.
+    pub fn new(i: usize, k: usize) -> Self {
+        CouplingOverride { i, k, ..Default::default() }
+    }
+}
+
+/// Options of [`identify_matrix`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct MatrixOptions {
+    /// Options of the diagonal couplings (default: [`RadiationOptions::default`], passivity checked).
+    pub diagonal: RadiationOptions,
+    /// Options of the off-diagonal couplings (default: as the diagonal, passivity ignored,
+    /// because an off-diagonal kernel need not be positive real).
+    pub off_diagonal: RadiationOptions,
+    /// Estimate A∞ (NA) even when the data carry it (default false; without A∞ in the data the
+    /// NA driver is always used).
+    pub estimate_a_inf: bool,
+    /// Per-coupling overrides.
+    pub overrides: Vec<CouplingOverride>,
+    /// Identify couplings in parallel with rayon (default true). Results are identical either way.
+    pub parallel: bool,
+}
+
+impl Default for MatrixOptions {
+    fn default() -> Self {
+        let diagonal = RadiationOptions::default();
+        let mut off_diagonal = diagonal.clone();
+        off_diagonal.passivity = PassivityMode::Ignore;
+        MatrixOptions {
+            diagonal,
+            off_diagonal,
+            estimate_a_inf: false,
+            overrides: Vec::new(),
+            parallel: true,
+        }
+    }
+}
+
+/// The model of one coupling in a [`MatrixModel`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct CouplingModel {
+    /// Row (force) DOF, zero-based.
+    pub i: usize,
+    /// Column (motion) DOF, zero-based.
+    pub k: usize,
+    /// The identified model.
+    pub model: RadiationModel,
+}
+
+/// A coupling whose identification failed.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct CouplingFailure {
+    /// Row DOF.
+    pub i: usize,
+    /// Column DOF.
+    pub k: usize,
+    /// Why.
+    pub error: RadiationError,
+}
+
+/// All identified couplings.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct MatrixModel {
+    /// Number of DOFs.
+    pub n_dofs: usize,
+    /// Identified couplings, sorted by `(i, k)`.
+    pub couplings: Vec<CouplingModel>,
+    /// Couplings with all-zero data (not identified), sorted.
+    pub zero_couplings: Vec<(usize, usize)>,
+    /// Couplings skipped by an override, sorted.
+    pub skipped: Vec<(usize, usize)>,
+    /// Couplings whose identification failed, sorted.
+    pub failures: Vec<CouplingFailure>,
+}
+
+/// Identifies every coupling of `data` that carries data, in parallel (rayon) unless
+/// `options.parallel` is false. Results are deterministic and sorted by `(i, k)`.
+///
+/// # Errors
+///
+/// [`RadiationError::Matrix`] for an override outside the matrix. Failures of single couplings
+/// do not stop the others; they are listed in [`MatrixModel::failures`].
+pub fn identify_matrix(
+    data: &MatrixData,
+    options: &MatrixOptions,
+) -> Result<MatrixModel, RadiationError> {
+    let n = data.n_dofs();
+    for o in &options.overrides {
+        if o.i >= n || o.k >= n {
+            return Err(RadiationError::Matrix {
+                what: format!("override for coupling ({}, {}) with {n} DOFs", o.i, o.k),
+            });
+        }
+    }
+    let mut zero_couplings = Vec::new();
+    let mut skipped = Vec::new();
+    let mut jobs = Vec::new();
+    for i in 0..n {
+        for k in 0..n {
+            let ov = options.overrides.iter().rev().find(|o| o.i == i && o.k == k);
+            if ov.is_some_and(|o| o.skip) {
+                skipped.push((i, k));
+            } else if !data.has_data(i, k) {
+                zero_couplings.push((i, k));
+            } else {
+                jobs.push((i, k, ov));
+            }
+        }
+    }
+    let run = |&(i, k, ov): &(usize, usize, Option<&CouplingOverride>)| {
+        (i, k, identify_coupling(data, options, i, k, ov))
+    };
+    let results: Vec<_> = if options.parallel {
+        jobs.par_iter().map(run).collect()
+    } else {
+        jobs.iter().map(run).collect()
+    };
+    let mut couplings = Vec::new();
+    let mut failures = Vec::new();
+    for (i, k, r) in results {
+        match r {
+            Ok(model) => couplings.push(CouplingModel { i, k, model }),
+            Err(error) => failures.push(CouplingFailure { i, k, error }),
+        }
+    }
+    Ok(MatrixModel { n_dofs: n, couplings, zero_couplings, skipped, failures })
+}
+
+fn identify_coupling(
+    data: &MatrixData,
+    options: &MatrixOptions,
+    i: usize,
+    k: usize,
+    ov: Option<&CouplingOverride>,
+) -> Result<RadiationModel, RadiationError> {
+    let mut opts = if i == k { options.diagonal.clone() } else { options.off_diagonal.clone() };
+    let mut cd = data.coupling(i, k);
+    if let Some(o) = ov {
+        if o.fixed_order.is_some() {
+            opts.fixed_order = o.fixed_order;
+        }
+        if !o.drop_indices.is_empty() {
+            cd = cd.without_indices(&o.drop_indices)?;
+        }
+        if let Some((lo, hi)) = o.omega_range {
+            cd = cd.in_range(lo, hi)?;
+        }
+    }
+    match data.a_inf(i, k) {
+        Some(a) if !options.estimate_a_inf => identify(&cd, a, &opts),
+        _ => identify_estimating_a_inf(&cd, &opts),
+    }
+}
+
+/// Which states of the assembled system belong to coupling `(i, k)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub struct StateBlock {
+    /// Row (force) DOF.
+    pub i: usize,
+    /// Column (motion) DOF.
+    pub k: usize,
+    /// Index of the first state.
+    pub offset: usize,
+    /// Number of states.
+    pub n_states: usize,
+}
+
+/// The assembled MIMO system `ẋ = A x + B v`, `μ = C x`: `v` the 6N velocities, `μ` the 6N
+/// memory forces `μᵢ = Σₖ ∫ Kᵢₖ(t − τ) vₖ(τ) dτ` (the radiation force is `−μ`, plus `−A∞ v̇`).
+///
+/// `A` is block diagonal with one block per coupling. **States are grouped by motion DOF k**
+/// (all couplings `(·, k)` driven by `vₖ` are contiguous, in increasing `i`), the layout of
+/// HydroDyn's `.ss` files, whose line 4 is [`states_per_dof`](Self::states_per_dof).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct MimoStateSpace {
+    /// The system, `n_inputs = n_outputs = n_dofs`.
+    pub system: StateSpace,
+    /// The per-coupling blocks, in state order.
+    pub blocks: Vec<StateBlock>,
+    /// Number of states driven by each motion DOF.
+    pub states_per_dof: Vec<usize>,
+}
+
+/// Minimum eigenvalue of the Hermitian part of `K̂(jω)` over a frequency grid.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct MimoPassivity {
+    /// Frequencies, rad/s.
+    pub omega: Vec<f64>,
+    /// `λ_min((K̂(jω) + K̂(jω)ᴴ)/2)` at each frequency.
+    pub min_eigenvalue: Vec<f64>,
+    /// Frequency of the smallest value, rad/s.
+    pub omega_at_min: f64,
+    /// The smallest value.
+    pub min: f64,
+    /// Whether the Hermitian part is positive semi-definite on the whole grid.
+    pub passive_on_grid: bool,
+}
+
+impl MatrixModel {
+    /// The model of coupling `(i, k)`, if identified.
+    pub fn model(&self, i: usize, k: usize) -> Option<&RadiationModel> {
+        self.couplings.iter().find(|c| c.i == i && c.k == k).map(|c| &c.model)
+    }
+
+    /// `K̂(jω)` as an `n_dofs × n_dofs` row-major matrix (zero where no model).
+    pub fn kernel_matrix(&self, omega: f64) -> Vec<Complex64> {
+        let n = self.n_dofs;
+        let mut k = vec![Complex64::new(0.0, 0.0); n * n];
+        for c in &self.couplings {
+            k[c.i * n + c.k] = c.model.kernel.eval_jw(omega);
+        }
+        k
+    }
+
+    /// Assembles the MIMO realisation of all identified couplings (see [`MimoStateSpace`]).
+    pub fn to_state_space(&self) -> MimoStateSpace {
+        let n = self.n_dofs;
+        let mut order: Vec<&CouplingModel> = self.couplings.iter().collect();
+        order.sort_by_key(|c| (c.k, c.i));
+        let parts: Vec<(StateSpace, usize, usize)> =
+            order.iter().map(|c| (c.model.to_state_space(), c.i, c.k)).collect();
+        let n_states: usize = parts.iter().map(|p| p.0.n_states).sum();
+        let mut a = vec![0.0; n_states * n_states];
+        let mut b = vec![0.0; n_states * n];
+        let mut c = vec![0.0; n * n_states];
+        let mut blocks = Vec::with_capacity(parts.len());
+        let mut states_per_dof = vec![0; n];
+        let mut off = 0;
+        for (ss, i, k) in &parts {
+            let m = ss.n_states;
+            for r in 0..m {
+                for s in 0..m {
+                    a[(off + r) * n_states + off + s] = ss.a[r * m + s];
+                }
+                b[(off + r) * n + k] = ss.b[r];
+                c[i * n_states + off + r] = ss.c[r];
+            }
+            blocks.push(StateBlock { i: *i, k: *k, offset: off, n_states: m });
+            states_per_dof[*k] += m;
+            off += m;
+        }
+        MimoStateSpace {
+            system: StateSpace {
+                n_states,
+                n_inputs: n,
+                n_outputs: n,
+                a,
+                b,
+                c,
+                d: vec![0.0; n * n],
+                realization: Realization::Assembled,
+            },
+            blocks,
+            states_per_dof,
+        }
+    }
+
+    /// MIMO passivity on the grid `omega` (rad/s): the minimum eigenvalue of the Hermitian part
+    /// of `K̂(jω)`, computed from the real symmetric embedding `[[X, −Y], [Y, X]]` of `X + jY`
+    /// (same eigenvalues, each twice) with faer's self-adjoint eigensolver.
+    ///
+    /// # Errors
+    ///
+    /// [`RadiationError::Matrix`] for an empty grid or if the eigensolver fails.
+    pub fn mimo_passivity(&self, omega: &[f64]) -> Result<MimoPassivity, RadiationError> {
+        if omega.is_empty() {
+            return Err(RadiationError::Matrix {
+                what: "empty frequency grid for the MIMO passivity check".into(),
+            });
+        }
+        let n = self.n_dofs;
+        let mut min_eigenvalue = Vec::with_capacity(omega.len());
+        for &w in omega {
+            let k = self.kernel_matrix(w);
+            let herm = |r: usize, s: usize| 0.5 * (k[r * n + s] + k[s * n + r].conj());
+            let emb = Mat::<f64>::from_fn(2 * n, 2 * n, |r, s| {
+                let (ri, si) = (r % n, s % n);
+                let h = herm(ri, si);
+                match (r < n, s < n) {
+                    (true, true) | (false, false) => h.re,
+                    (true, false) => -h.im,
+                    (false, true) => h.im,
+                }
+            });
+            let ev = emb.self_adjoint_eigenvalues(Side::Lower).map_err(|e| {
+                RadiationError::Matrix { what: format!("eigensolver failed at {w} rad/s: {e:?}") }
+            })?;
+            min_eigenvalue.push(ev.iter().copied().fold(f64::INFINITY, f64::min));
+        }
+        let (idx, min) = min_eigenvalue
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, f64::INFINITY), |acc, (i, v)| if v < acc.1 { (i, v) } else { acc });
+        Ok(MimoPassivity {
+            omega: omega.to_vec(),
+            omega_at_min: omega[idx],
+            min,
+            passive_on_grid: min >= 0.0,
+            min_eigenvalue,
+        })
+    }
+
+    /// Time-domain comparison of every identified coupling on the times `t` (s): `K(t)` from the
+    /// damping data (over the frequency range the coupling used, continued by the coupling's own
+    /// model, [`Tail::Model`]) against the model's impulse response.
+    pub fn impulse_comparisons(
+        &self,
+        data: &MatrixData,
+        t: &[f64],
+    ) -> Vec<(usize, usize, ImpulseComparison)> {
+        self.couplings
+            .iter()
+            .map(|c| {
+                let cd = data.coupling(c.i, c.k);
+                let (lo, hi) = c.model.omega_range;
+                let cd = cd.in_range(lo, hi).unwrap_or(cd);
+                (c.i, c.k, compare_impulse(&cd, &c.model, t, Tail::Model(&c.model.kernel)))
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,224 @@
+//! The whole-matrix driver, the assembled MIMO system and its passivity.
+
+use fdi_testkit::log_grid;
+
+use super::{test_grid, test_kernel};
+use crate::{
+    CouplingOverride, MatrixData, MatrixModel, MatrixOptions, RadiationError, RationalFunction,
+    identify_matrix,
+};
+
+/// A 6-DOF vessel: all diagonal couplings plus the symmetric pairs 1-5/5-1, 2-4/4-2, 3-5/5-3
+/// (zero-based (0,4), (1,3), (2,4)), from known kernels; the other 24 couplings are zero.
+/// `((i, k), K_ik, A∞_ik)` of a generated coupling.
+type Truth = ((usize, usize), RationalFunction, f64);
+
+fn vessel(with_a_inf: bool) -> (MatrixData, Vec<Truth>) {
+    let omega = test_grid();
+    let n = 6;
+    let nf = omega.len();
+    let mut truths = Vec::new();
+    for i in 0..n {
+        let k = test_kernel(2 + i % 4, true).num.scale(1.0 + i as f64);
+        let den = test_kernel(2 + i % 4, true).den;
+        truths.push(((i, i), RationalFunction::new(k, den), 1.0e7 * (1.0 + i as f64)));
+    }
+    for (i, k, order) in [(0usize, 4usize, 3usize), (1, 3, 4), (2, 4, 5)] {
+        let kern = test_kernel(order, false);
+        truths.push(((i, k), kern.clone(), -2.0e6));
+        truths.push(((k, i), kern, -2.0e6));
+    }
+    let mut a = vec![0.0; n * n * nf];
+    let mut b = vec![0.0; n * n * nf];
+    let mut a_inf = vec![0.0; n * n];
+    for ((i, k), kern, ainf) in &truths {
+        a_inf[i * n + k] = *ainf;
+        for (l, &w) in omega.iter().enumerate() {
+            let v = kern.eval_jw(w);
+            a[(i * n + k) * nf + l] = ainf + v.im / w;
+            b[(i * n + k) * nf + l] = v.re;
+        }
+    }
+    let data = MatrixData::new(n, omega, a, b, with_a_inf.then_some(a_inf)).unwrap();
+    (data, truths)
+}
+
+fn strict() -> MatrixOptions {
+    let mut o = MatrixOptions::default();
+    o.diagonal.r2_threshold = 1.0 - 1e-10;
+    o.off_diagonal.r2_threshold = 1.0 - 1e-10;
+    o
+}
+
+#[test]
+fn identifies_every_coupling_with_data_and_reports_the_zero_ones() {
+    let (data, truths) = vessel(true);
+    let m = identify_matrix(&data, &strict()).unwrap();
+    assert_eq!(m.couplings.len(), truths.len());
+    assert_eq!(m.zero_couplings.len(), 36 - truths.len());
+    assert!(m.failures.is_empty() && m.skipped.is_empty());
+    let keys: Vec<(usize, usize)> = m.couplings.iter().map(|c| (c.i, c.k)).collect();
+    let mut sorted = keys.clone();
+    sorted.sort();
+    assert_eq!(keys, sorted);
+    for ((i, k), kern, ainf) in &truths {
+        let c = m.model(*i, *k).unwrap();
+        assert_eq!(c.order, kern.den.degree().unwrap(), "coupling ({i}, {k})");
+        assert_eq!(c.a_inf, *ainf);
+        // Passivity is checked on the diagonal only, by default.
+        assert_eq!(c.passivity.is_some(), i == k);
+    }
+}
+
+#[test]
+fn parallel_and_sequential_runs_are_identical() {
+    let (data, _) = vessel(true);
+    let mut o = MatrixOptions::default();
+    let par = identify_matrix(&data, &o).unwrap();
+    o.parallel = false;
+    let seq = identify_matrix(&data, &o).unwrap();
+    assert_eq!(par, seq);
+}
+
+#[test]
+fn without_a_inf_the_matrix_driver_estimates_it() {
+    let (data, truths) = vessel(false);
+    let m = identify_matrix(&data, &strict()).unwrap();
+    for ((i, k), _, ainf) in &truths {
+        let c = m.model(*i, *k).unwrap();
+        assert!(c.a_inf_estimated);
+        assert!((c.a_inf - ainf).abs() <= 1e-6 * ainf.abs(), "({i}, {k}): {} vs {ainf}", c.a_inf);
+    }
+}
+
+#[test]
+fn overrides_fix_orders_drop_points_restrict_ranges_and_skip() {
+    let (data, _) = vessel(true);
+    let mut o = MatrixOptions::default();
+    let mut fixed = CouplingOverride::new(2, 2);
+    fixed.fixed_order = Some(6);
+    let mut dropped = CouplingOverride::new(0, 0);
+    dropped.drop_indices = vec![0, 1, 2, 99];
+    let mut ranged = CouplingOverride::new(1, 1);
+    ranged.omega_range = Some((0.1, 5.0));
+    let mut skip = CouplingOverride::new(4, 2);
+    skip.skip = true;
+    let mut starved = CouplingOverride::new(5, 5);
+    starved.omega_range = Some((1.0, 1.05));
+    o.overrides = vec![fixed, dropped, ranged, skip, starved];
+    let m = identify_matrix(&data, &o).unwrap();
+    assert_eq!(m.model(2, 2).unwrap().order, 6);
+    assert_eq!(m.model(2, 2).unwrap().selection, crate::OrderSelection::Fixed);
+    assert_eq!(m.model(0, 0).unwrap().n_freqs, data.omega().len() - 4);
+    let r = m.model(1, 1).unwrap().omega_range;
+    assert!(r.0 >= 0.1 && r.1 <= 5.0);
+    assert_eq!(m.skipped, vec![(4, 2)]);
+    assert!(m.model(4, 2).is_none());
+    // Two frequencies cannot carry an order-2 model: that coupling fails, the others do not.
+    assert_eq!(m.failures.len(), 1);
+    assert_eq!((m.failures[0].i, m.failures[0].k), (5, 5));
+    assert!(
+        matches!(m.failures[0].error, RadiationError::TooFewFrequencies { order: 2, .. }),
+        "{:?}",
+        m.failures[0]
+    );
+
+    let mut bad = MatrixOptions::default();
+    bad.overrides = vec![CouplingOverride::new(6, 0)];
+    assert_eq!(
+        identify_matrix(&data, &bad).unwrap_err().to_string(),
+        "matrix data: override for coupling (6, 0) with 6 DOFs"
+    );
+}
+
+fn assembled_check(m: &MatrixModel) {
+    let mimo = m.to_state_space();
+    let sys = &mimo.system;
+    let n = m.n_dofs;
+    assert_eq!(sys.n_states, m.couplings.iter().map(|c| c.model.order).sum::<usize>());
+    assert_eq!(mimo.states_per_dof.iter().sum::<usize>(), sys.n_states);
+    // States grouped by motion DOF k, contiguous, in state order.
+    let mut off = 0;
+    let mut last_k = 0;
+    for b in &mimo.blocks {
+        assert_eq!(b.offset, off);
+        assert!(b.k >= last_k);
+        last_k = b.k;
+        off += b.n_states;
+    }
+    for k in 0..n {
+        let s: usize = mimo.blocks.iter().filter(|b| b.k == k).map(|b| b.n_states).sum();
+        assert_eq!(mimo.states_per_dof[k], s);
+    }
+    assert!(sys.is_stable());
+    for &w in &log_grid(1e-2, 1e2, 40) {
+        let h = sys.eval_jw(w);
+        for i in 0..n {
+            for k in 0..n {
+                let expected = m.model(i, k).map(|c| c.kernel.eval_jw(w)).unwrap_or_default();
+                let scale =
+                    m.model(i, k).map(|c| c.kernel.eval_jw(w).norm()).unwrap_or(1.0).max(1e-300);
+                let d = (h[i * n + k] - expected).norm() / scale;
+                assert!(d < 1e-8, "K_{i}{k}({w}): {} vs {expected} ({d:e})", h[i * n + k]);
+            }
+        }
+    }
+}
+
+#[test]
+fn assembled_state_space_reproduces_every_coupling() {
+    let (data, _) = vessel(true);
+    let m = identify_matrix(&data, &MatrixOptions::default()).unwrap();
+    assembled_check(&m);
+}
+
+#[test]
+fn mimo_passivity_is_the_minimum_eigenvalue_of_the_hermitian_part() {
+    // Keep the diagonal and one symmetric pair (0,4)/(4,0): the Hermitian part of K(jω) is then
+    // Re K (K symmetric) with one 2×2 block {0, 4} and singletons, whose eigenvalues are explicit.
+    let (data, _) = vessel(true);
+    let mut o = MatrixOptions::default();
+    for (i, k) in [(1, 3), (3, 1), (2, 4), (4, 2)] {
+        let mut s = CouplingOverride::new(i, k);
+        s.skip = true;
+        o.overrides.push(s);
+    }
+    let m = identify_matrix(&data, &o).unwrap();
+    let grid = log_grid(1e-2, 1e2, 60);
+    let p = m.mimo_passivity(&grid).unwrap();
+    for (l, &w) in grid.iter().enumerate() {
+        let re = |i: usize, k: usize| m.model(i, k).unwrap().kernel.eval_jw(w).re;
+        let (a, b, d) = (re(0, 0), re(0, 4), re(4, 4));
+        let block = 0.5 * (a + d) - (0.25 * (a - d) * (a - d) + b * b).sqrt();
+        let singles = [1, 2, 3, 5].iter().map(|&i| re(i, i)).fold(f64::INFINITY, f64::min);
+        let expected = block.min(singles);
+        let scale = (a.abs() + d.abs() + b.abs()).max(singles.abs());
+        assert!(
+            (p.min_eigenvalue[l] - expected).abs() < 1e-9 * scale,
+            "{w}: {} vs {expected}",
+            p.min_eigenvalue[l]
+        );
+    }
+    assert_eq!(p.min, p.min_eigenvalue.iter().copied().fold(f64::INFINITY, f64::min));
+    assert_eq!(p.passive_on_grid, p.min >= 0.0);
+    assert!(m.mimo_passivity(&[]).is_err());
+}
+
+#[test]
+fn matrix_data_validation_names_the_problem() {
+    let omega = vec![0.5, 1.0];
+    let e = MatrixData::new(2, omega.clone(), vec![0.0; 7], vec![0.0; 8], None).unwrap_err();
+    assert_eq!(e.to_string(), "matrix data: added_mass has 7 values, expected 2*2*2 = 8");
+    let e = MatrixData::new(2, omega.clone(), vec![0.0; 8], vec![0.0; 8], Some(vec![0.0; 3]))
+        .unwrap_err();
+    assert_eq!(e.to_string(), "matrix data: a_inf has 3 values, expected 4");
+    let e = MatrixData::new(2, vec![1.0, 0.5], vec![0.0; 8], vec![0.0; 8], None).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "frequencies must be strictly increasing: index 1 has 0.5 rad/s after 1 rad/s"
+    );
+    let mut b = vec![0.0; 8];
+    b[5] = f64::NAN;
+    let e = MatrixData::new(2, omega, vec![0.0; 8], b, None).unwrap_err();
+    assert_eq!(e.to_string(), "non-finite damping at index 5: NaN");
+}

@@ -1,0 +1,105 @@
+//! State-space realisations reproduce the kernels.
+
+use fdi_testkit::log_grid;
+
+use super::{synth, synth_noisy, test_grid, test_kernel};
+use crate::{Complex64, Polynomial, RadiationOptions, RationalFunction, Realization, identify};
+
+fn max_rel_diff(ss: &crate::StateSpace, k: &RationalFunction, grid: &[f64]) -> f64 {
+    let kmax = grid.iter().map(|&w| k.eval_jw(w).norm()).fold(0.0, f64::max);
+    grid.iter().map(|&w| (ss.eval_jw(w)[0] - k.eval_jw(w)).norm()).fold(0.0, f64::max) / kmax
+}
+
+#[test]
+fn modal_realisation_reproduces_identified_kernels() {
+    let omega = test_grid();
+    let grid = log_grid(1e-3, 1e3, 300);
+    for order in 2..=8 {
+        for diagonal in [true, false] {
+            let data =
+                synth_noisy(&test_kernel(order, diagonal), 1.0e6, &omega, 0.01, order as u64);
+            let mut o = RadiationOptions::default();
+            o.fixed_order = Some(order);
+            let m = identify(&data, 1.0e6, &o).unwrap();
+            let ss = m.to_state_space();
+            assert_eq!(ss.realization, Realization::Modal, "order {order}");
+            assert_eq!((ss.n_states, ss.n_inputs, ss.n_outputs), (order, 1, 1));
+            assert!(ss.is_stable());
+            assert_eq!(ss.d, vec![0.0]);
+            let d = max_rel_diff(&ss, &m.kernel, &grid);
+            assert!(d < 1e-8, "order {order} diagonal {diagonal}: {d:e}");
+            // Block diagonal with 1×1 and 2×2 blocks: at most one off-diagonal entry per row.
+            for i in 0..order {
+                let off = (0..order).filter(|&j| j != i && ss.a[i * order + j] != 0.0).count();
+                assert!(off <= 1, "row {i} of A has {off} off-diagonal entries");
+            }
+        }
+    }
+}
+
+#[test]
+fn repeated_poles_fall_back_to_the_balanced_companion_form() {
+    // K(s) = 2 s / (s + 0.5)² (s² + 0.4 s + 1): a double real pole, no modal form.
+    let den = &Polynomial::new(vec![0.25, 1.0, 1.0]) * &Polynomial::new(vec![1.0, 0.4, 1.0]);
+    let k = RationalFunction::new(Polynomial::new(vec![0.0, 2.0, 1.0]), den);
+    let m = identify(&synth(&k, 0.0, &test_grid()), 0.0, &{
+        let mut o = RadiationOptions::default();
+        o.fixed_order = Some(4);
+        o.refine = false;
+        o
+    })
+    .unwrap();
+    // The identified poles are split by rounding; force the exact double pole into the model.
+    let mut m = m;
+    m.kernel = k.clone();
+    m.poles = k.den.roots().unwrap();
+    m.poles[0] = Complex64::new(-0.5, 0.0);
+    m.poles[1] = Complex64::new(-0.5, 0.0);
+    let ss = m.to_state_space();
+    assert_eq!(ss.realization, Realization::BalancedCompanion);
+    assert!(ss.is_stable());
+    let d = max_rel_diff(&ss, &k, &log_grid(1e-3, 1e3, 300));
+    assert!(d < 1e-8, "{d:e}");
+    // Impulse response by the matrix exponential against the analytic one: with
+    // K = N/((s + a)² R), h(t) = e^{−at} [(N/R)'(−a) + t (N/R)(−a)] + Σ_pair rᵢ e^{pᵢt}.
+    let t: Vec<f64> = (0..60).map(|i| 0.25 * i as f64).collect();
+    let h = ss.impulse_response(&t, 0, 0);
+    let (n, r) = (k.num.clone(), Polynomial::new(vec![1.0, 0.4, 1.0]));
+    let a = Complex64::new(-0.5, 0.0);
+    let g = n.eval_complex(a) / r.eval_complex(a);
+    let dg = (n.derivative().eval_complex(a) * r.eval_complex(a)
+        - n.eval_complex(a) * r.derivative().eval_complex(a))
+        / (r.eval_complex(a) * r.eval_complex(a));
+    let pair = r.roots().unwrap();
+    let hmax = h.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    for (&ti, &hi) in t.iter().zip(&h) {
+        let mut exact = (a * ti).exp() * (dg + g * ti);
+        for &p in &pair {
+            let other: Complex64 = pair.iter().filter(|&&q| q != p).map(|&q| p - q).product();
+            exact += n.eval_complex(p) / ((p + 0.5) * (p + 0.5) * other) * (p * ti).exp();
+        }
+        assert!((hi - exact.re).abs() < 1e-9 * hmax, "t = {ti}: {hi} vs {}", exact.re);
+    }
+}
+
+#[test]
+fn impulse_response_of_the_modal_form_is_the_residue_sum() {
+    let k = test_kernel(5, false);
+    let m = identify(&synth(&k, 0.0, &test_grid()), 0.0, &RadiationOptions::default()).unwrap();
+    let ss = m.to_state_space();
+    let t: Vec<f64> = (0..200).map(|i| 0.1 * i as f64).collect();
+    let h = ss.impulse_response(&t, 0, 0);
+    // h(t) = Σ rᵢ e^{pᵢ t}, rᵢ = P(pᵢ)/Q'(pᵢ).
+    let poles = m.kernel.den.roots().unwrap();
+    let dq = m.kernel.den.derivative();
+    let hmax = h.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    for (&ti, &hi) in t.iter().zip(&h) {
+        let exact: Complex64 = poles
+            .iter()
+            .map(|&p| m.kernel.num.eval_complex(p) / dq.eval_complex(p) * (p * ti).exp())
+            .sum();
+        assert!((hi - exact.re).abs() < 1e-9 * hmax, "t = {ti}: {hi} vs {}", exact.re);
+    }
+    // K(0⁺) = leading numerator coefficient for a monic denominator of relative degree 1.
+    assert!((h[0] - m.kernel.num.leading()).abs() < 1e-9 * hmax);
+}

@@ -1,0 +1,220 @@
+//! Time domain: the retardation function `K(t)` from the damping data by (9), the impulse
+//! response of the identified model, and their normalised difference.
+//!
+//! `K(t) = (2/π) ∫₀^∞ B(ω) cos(ωt) dω` is evaluated with `B` piecewise linear between the data
+//! (and between `B(0) = 0`, the deep-water limit, and the first frequency); each segment's
+//! integral against `cos(ωt)` is computed exactly (a Filon-type rule, so long times are not
+//! limited by the grid spacing; 4-point Gauss–Legendre where `Δω·t < 0.1`, which avoids the
+//! cancellation of the closed form). The truncation at `ω_max` is handled by [`Tail`]:
+//! - [`Tail::Model`] continues the damping by the fitted model's `B̂(ω) = Re K̂(jω)` on a fine
+//!   logarithmic grid up to `ω_far = 100 max(ω_max, |pᵢ|)`, and beyond `ω_far` as below: the
+//!   model's asymptote is right by construction, whereas the data often stop before `B` has reached
+//!   its asymptotic decay (for the comparison with a model this is the natural choice);
+//! - [`Tail::InverseSquare`] continues it as `B(ω_max) (ω_max/ω)²`, the asymptote of every strictly
+//!   proper kernel with a zero at the origin (`Re K(jω) ~ c/ω²`), integrated in closed form with
+//!   the sine integral: `∫_W^∞ B_W (W/ω)² cos(ωt) dω = B_W W [cos(Wt) − Wt (π/2 − Si(Wt))]`;
+//! - [`Tail::Truncate`] stops at `ω_max`, which produces a ringing at period `2π/ω_max`.
+
+use std::f64::consts::PI;
+
+use num_complex::Complex64;
+
+use crate::{RadiationData, RadiationError, RadiationModel, RationalFunction};
+
+/// How the cosine transform treats frequencies above the last data point (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
+pub enum Tail<'a> {
+    /// Continue the damping as `B(ω_max) (ω_max/ω)²` (default).
+    #[default]
+    InverseSquare,
+    /// Continue it by `Re K̂(jω)` of this kernel, then by its `ω⁻²` asymptote.
+    Model(&'a RationalFunction),
+    /// Integrate the data range only.
+    Truncate,
+}
+
+/// `K(t)` at times `t` (s) from the damping `B(ω)` by (9). Units: damping units per second
+/// (kg/s² for translation–translation couplings).
+///
+/// # Errors
+///
+/// [`RadiationError::Data`] for frequency/damping arrays that [`RadiationData::new`] would
+/// reject (empty, mismatched, non-finite, not positive and increasing).
+pub fn retardation_from_damping(
+    omega: &[f64],
+    damping: &[f64],
+    t: &[f64],
+    tail: Tail<'_>,
+) -> Result<Vec<f64>, RadiationError> {
+    // Validation only: the added mass is irrelevant here.
+    let data = RadiationData::new(omega.to_vec(), vec![0.0; omega.len()], damping.to_vec())?;
+    Ok(cosine_transform(data.omega(), data.damping(), t, tail))
+}
+
+fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -> Vec<f64> {
+    let mut w = Vec::with_capacity(omega.len() + 1);
+    let mut b = Vec::with_capacity(omega.len() + 1);
+    w.push(0.0);
+    b.push(0.0);
+    w.extend_from_slice(omega);
+    b.extend_from_slice(damping);
+    if let Tail::Model(k) = tail {
+        // Continue with the model on a fine logarithmic grid, then its asymptote.
+        let wmax = w[w.len() - 1];
+        let pmax =
+            k.den.roots().map(|r| r.iter().map(|p| p.norm()).fold(0.0, f64::max)).unwrap_or(0.0);
+        let far = 100.0 * wmax.max(pmax);
+        for wl in crate::passivity::log_points(wmax, far, 600).into_iter().skip(1) {
+            w.push(wl);
+            b.push(k.eval_jw(wl).re);
+        }
+    }
+    let (wn, bn) = (w[w.len() - 1], b[b.len() - 1]);
+    t.iter()
+        .map(|&ti| {
+            let ti = ti.abs();
+            let mut acc = 0.0;
+            for s in 0..w.len() - 1 {
+                acc += segment(w[s], w[s + 1], b[s], b[s + 1], ti);
+            }
+            if !matches!(tail, Tail::Truncate) {
+                // ∫_W^∞ B_N (W/ω)² cos(ωt) dω = B_N W [cos(Wt) − Wt (π/2 − Si(Wt))].
+                let x = wn * ti;
+                acc += bn * wn * (x.cos() - x * (0.5 * PI - sine_integral(x)));
+            }
+            2.0 / PI * acc
+        })
+        .collect()
+}
+
+/// `∫_a^b f(ω) cos(ωt) dω` for `f` linear from `(a, fa)` to `(b, fb)`.
+fn segment(a: f64, b: f64, fa: f64, fb: f64, t: f64) -> f64 {
+    let h = b - a;
+    if h * t < 0.1 {
+        // Gauss–Legendre, 4 points: exact to (ht)⁸ for this smooth integrand.
+        const X: [f64; 4] = [
+            -0.861_136_311_594_052_6,
+            -0.339_981_043_584_856_3,
+            0.339_981_043_584_856_3,
+            0.861_136_311_594_052_6,
+        ];
+        const W: [f64; 4] = [
+            0.347_854_845_137_453_9,
+            0.652_145_154_862_546_1,
+            0.652_145_154_862_546_1,
+            0.347_854_845_137_453_9,
+        ];
+        let (c, r) = (0.5 * (a + b), 0.5 * h);
+        return X
+            .iter()
+            .zip(&W)
+            .map(|(&x, &wt)| {
+                let om = c + r * x;
+                let f = fa + (fb - fa) * (om - a) / h;
+                wt * f * (om * t).cos()
+            })
+            .sum::<f64>()
+            * r;
+    }
+    let m = (fb - fa) / h;
+    (fb * (b * t).sin() - fa * (a * t).sin()) / t + m * ((b * t).cos() - (a * t).cos()) / (t * t)
+}
+
+/// The sine integral `Si(x) = ∫₀ˣ sin(u)/u du` (series for |x| ≤ 4, continued fraction for E₁(jx) beyond).
+pub fn sine_integral(x: f64) -> f64 {
+    let ax = x.abs();
+    let v = if ax <= 4.0 {
+        let x2 = ax * ax;
+        let mut term = ax; // x^(2k+1)/(2k+1)!
+        let mut sum = ax;
+        let mut k = 0usize;
+        loop {
+            k += 1;
+            term *= -x2 / ((2 * k) as f64 * (2 * k + 1) as f64);
+            let add = term / (2 * k + 1) as f64;
+            sum += add;
+            if add.abs() < 1e-17 * sum.abs() || k > 60 {
+                break;
+            }
+        }
+        sum
+    } else {
+        // E₁(jx) = −Ci(x) + j(Si(x) − π/2), by the modified Lentz continued fraction.
+        let tiny = 1e-300;
+        let mut b = Complex64::new(1.0, ax);
+        let mut c = Complex64::new(1.0 / tiny, 0.0);
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 2..200 {
+            let a = -((i - 1) as f64).powi(2);
+            b += 2.0;
+            d = 1.0 / (d * a + b);
+            c = b + a / c;
+            let del = c * d;
+            h *= del;
+            if (del - 1.0).norm() < 1e-16 {
+                break;
+            }
+        }
+        h *= Complex64::new(ax.cos(), -ax.sin());
+        0.5 * PI + h.im
+    };
+    if x < 0.0 { -v } else { v }
+}
+
+/// `n` equally spaced times from 0 to `t_max` (s), both included.
+///
+/// # Errors
+///
+/// [`RadiationError::TimeGrid`] unless `t_max > 0` is finite and `n >= 2`.
+pub fn time_grid(t_max: f64, n: usize) -> Result<Vec<f64>, RadiationError> {
+    if !(t_max.is_finite() && t_max > 0.0) || n < 2 {
+        return Err(RadiationError::TimeGrid {
+            what: format!("t_max = {t_max}, n = {n}; need t_max > 0 and n >= 2"),
+        });
+    }
+    Ok((0..n).map(|k| t_max * k as f64 / (n - 1) as f64).collect())
+}
+
+/// A default time grid for a model: 512 points up to the time at which the slowest mode has
+/// decayed by e⁻⁸ (≈ 3·10⁻⁴), at most `4π/ω_min` of the data.
+pub fn default_time_grid(model: &RadiationModel) -> Vec<f64> {
+    let sigma =
+        model.poles.iter().map(|p| -p.re).filter(|&s| s > 0.0).fold(f64::INFINITY, f64::min);
+    let cap = 4.0 * PI / model.omega_range.0;
+    let t_max = if sigma.is_finite() { (8.0 / sigma).min(cap) } else { cap };
+    (0..512).map(|k| t_max * k as f64 / 511.0).collect()
+}
+
+/// The retardation function from the data against the model's impulse response.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct ImpulseComparison {
+    /// Times, s.
+    pub t: Vec<f64>,
+    /// `K(t)` from the damping data by (9).
+    pub from_data: Vec<f64>,
+    /// `C e^{At} B` of the model's realisation.
+    pub from_model: Vec<f64>,
+    /// `‖K_model − K_data‖₂ / ‖K_data‖₂` over the grid.
+    pub normalized_difference: f64,
+}
+
+/// Compares the model's impulse response with `K(t)` from the damping data on the times `t` (s),
+/// the cosine transform continuing beyond the data as `tail` says (usually
+/// `Tail::Model(&model.kernel)`).
+pub fn compare_impulse(
+    data: &RadiationData,
+    model: &RadiationModel,
+    t: &[f64],
+    tail: Tail<'_>,
+) -> ImpulseComparison {
+    let from_data = cosine_transform(data.omega(), data.damping(), t, tail);
+    let from_model = model.to_state_space().impulse_response(t, 0, 0);
+    let num: f64 =
+        from_data.iter().zip(&from_model).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+    let den: f64 = from_data.iter().map(|a| a * a).sum::<f64>().sqrt();
+    let normalized_difference = if den > 0.0 { num / den } else { num };
+    ImpulseComparison { t: t.to_vec(), from_data, from_model, normalized_difference }
+}
