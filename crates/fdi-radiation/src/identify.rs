@@ -51,7 +51,9 @@ use fdi_fit::{FitReport, Polynomial, RationalFunction};
 /// let added_mass = omega.iter().map(|&w| 10.0 + k.eval_jw(w).im / w).collect();
 /// let damping = omega.iter().map(|&w| k.eval_jw(w).re).collect();
 /// let data = RadiationData::new(omega, added_mass, damping)?;
-/// let model = identify(&data, 10.0, &RadiationOptions::default())?;
+/// let mut options = RadiationOptions::default();
+/// options.r2_threshold = 0.9999; // order 2 already reaches 0.99
+/// let model = identify(&data, 10.0, &options)?;
 /// assert_eq!(model.order, 3);
 /// assert!(model.r2_a > 0.999999 && model.r2_b > 0.999999);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
