@@ -70,6 +70,7 @@
 //!   T. F. Ogilvie, "Recent progress toward the understanding and prediction of ship motions",
 //!   5th Symposium on Naval Hydrodynamics (1964).
 
+pub mod clean;
 mod data;
 mod error;
 mod identify;

@@ -48,18 +48,21 @@ pub enum PassivityMode {
 /// Frequency weighting of the initial Sanathanan–Koerner fit.
 ///
 /// The refinement that follows (when [`RadiationOptions::refine`] is on) always minimises
-/// `(1 − R²_A) + (1 − R²_B)` exactly; this weighting only chooses its starting point.
+/// `(1 − R²_A) + (1 − R²_B)` exactly; this weighting only chooses its starting point, and with it
+/// the local minimum the refinement ends in. On the MSS FPSO data the toolbox's weighting gives
+/// the better starting points (see the development check in `tests/radiation/fpso.rs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]
 pub enum Weighting {
+    /// Unweighted error of `K(jω)/(jω) = A(ω) − A∞ − jB(ω)/ω`, as the MSS toolbox fits it (WA),
+    /// or of `A(jω)` (NA): favours the added mass, whose reconstruction it fits directly.
+    #[default]
+    AddedMass,
     /// Weights `1/S_B + 1/(ω² S_A)` on `|ΔK(jω)|²`, with `S_A`, `S_B` the total sums of squares
     /// of the added-mass and damping data, so that both reconstructions matter like in R².
-    #[default]
     Balanced,
     /// Unweighted error of `K(jω)` (favours the damping).
     Kernel,
-    /// Unweighted error of `K(jω)/(jω)`, as the MSS toolbox fits it (favours the added mass).
-    AddedMass,
 }
 
 /// How the NA driver (A∞ unknown) imposes relative degree 1 on `K(s)`.
@@ -100,7 +103,7 @@ pub struct RadiationOptions {
     pub fixed_order: Option<usize>,
     /// Passivity handling (default [`PassivityMode::Check`]).
     pub passivity: PassivityMode,
-    /// Weighting of the initial fit (default [`Weighting::Balanced`]).
+    /// Weighting of the initial fit (default [`Weighting::AddedMass`], the toolbox's).
     pub weighting: Weighting,
     /// Refine every fit by Levenberg–Marquardt on `(1 − R²_A) + (1 − R²_B)` with the structure
     /// (zero at s = 0, relative degree 1, stable denominator) built in (default true).
@@ -125,7 +128,7 @@ impl Default for RadiationOptions {
             order_rule: OrderRule::Both,
             fixed_order: None,
             passivity: PassivityMode::Check,
-            weighting: Weighting::Balanced,
+            weighting: Weighting::AddedMass,
             refine: true,
             refine_iterations: 30,
             scan_to_max: false,
