@@ -1,1 +1,4 @@
-//! Workspace integration tests.
+//! Workspace integration tests: repository tidiness and snapshots of real couplings.
+
+mod couplings;
+mod tidy;
