@@ -251,7 +251,33 @@ impl<'a> Ctx<'a> {
                 (self.a_inf.unwrap_or(a), kernel)
             }
         };
-        self.candidate(n, kernel, a_inf, fit.report, refinement)
+        let mut report = fit.report;
+        let (kernel, a_inf, reflected) = self.stabilised(kernel, a_inf, n)?;
+        report.n_reflected_poles += reflected;
+        self.candidate(n, kernel, a_inf, report, refinement)
+    }
+
+    /// Guarantees a stable kernel: the fit and the refinement only produce stable denominators,
+    /// but the conversion between scaled and unscaled coefficients can move a pole that sits
+    /// within rounding of the imaginary axis across it. Such poles are reflected and the
+    /// numerator re-estimated for the reflected denominator.
+    fn stabilised(
+        &self,
+        kernel: RationalFunction,
+        a_inf: f64,
+        order: usize,
+    ) -> Result<(RationalFunction, f64, usize), RadiationError> {
+        let q = self.problem.scale_den(&kernel.den);
+        if q.roots()?.iter().all(|p| p.re < 0.0) {
+            return Ok((kernel, a_inf, 0));
+        }
+        let (q, reflected) = q.reflect_unstable_roots()?;
+        let m = self
+            .problem
+            .numerator(&q)
+            .ok_or(RadiationError::Breakdown { stage: "numerator", order })?;
+        let (a, kernel) = passivity::kernel_of(&self.problem, &m);
+        Ok((kernel, self.a_inf.unwrap_or(a), reflected))
     }
 
     fn candidate(

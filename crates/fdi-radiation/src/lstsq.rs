@@ -1,11 +1,18 @@
-//! Small dense least-squares solver: column-equilibrated Householder QR (faer), with a truncated
-//! SVD when the scaled matrix is numerically rank deficient. Never normal equations.
+//! Small dense least-squares solver: column-equilibrated Householder QR, with a truncated SVD
+//! (faer) when the scaled matrix is numerically rank deficient. Never normal equations.
+//!
+//! The problems here are tall and narrow (≈ 120 × 2–40, solved thousands of times per vessel),
+//! where a plain column-major Householder loop is several times faster than a general blocked
+//! factorisation; wider systems go to faer's QR.
 
 use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
 
 /// Above this `max|Rᵢᵢ|/min|Rᵢᵢ|` the QR solution is replaced by the truncated-SVD one.
 const QR_CONDITION_LIMIT: f64 = 1e12;
+
+/// Widest system solved by the built-in Householder loop.
+const SMALL_COLS: usize = 48;
 
 /// Relative singular-value cut-off of the SVD fallback.
 const SVD_CUTOFF: f64 = 1e-13;
@@ -28,20 +35,26 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
             }
         }
     }
-    let qr = a.qr();
-    let r = qr.thin_R();
-    let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
-    for j in 0..cols {
-        let d = r[(j, j)].abs();
-        dmax = dmax.max(d);
-        dmin = dmin.min(d);
-    }
-    if dmin > 0.0 && dmax / dmin <= QR_CONDITION_LIMIT {
-        let rhs = Mat::<f64>::from_fn(rows, 1, |i, _| b[i]);
-        let x = qr.solve_lstsq(&rhs);
-        let x: Vec<f64> = (0..cols).map(|j| x[(j, 0)] * scale[j]).collect();
-        if x.iter().all(|v| v.is_finite()) {
+    if cols <= SMALL_COLS {
+        if let Some(x) = householder(&a, b, &scale) {
             return Some(x);
+        }
+    } else {
+        let qr = a.qr();
+        let r = qr.thin_R();
+        let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
+        for j in 0..cols {
+            let d = r[(j, j)].abs();
+            dmax = dmax.max(d);
+            dmin = dmin.min(d);
+        }
+        if dmin > 0.0 && dmax / dmin <= QR_CONDITION_LIMIT {
+            let rhs = Mat::<f64>::from_fn(rows, 1, |i, _| b[i]);
+            let x = qr.solve_lstsq(&rhs);
+            let x: Vec<f64> = (0..cols).map(|j| x[(j, 0)] * scale[j]).collect();
+            if x.iter().all(|v| v.is_finite()) {
+                return Some(x);
+            }
         }
     }
     let svd = a.thin_svd().ok()?;
@@ -64,5 +77,61 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
     for (xj, s) in x.iter_mut().zip(&scale) {
         *xj *= s;
     }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Householder QR least squares of the (already column-scaled) `a`; `None` when `R` is too
+/// ill-conditioned (`max|Rᵢᵢ|/min|Rᵢᵢ| > QR_CONDITION_LIMIT`) or the result is not finite.
+fn householder(a: &Mat<f64>, b: &[f64], scale: &[f64]) -> Option<Vec<f64>> {
+    let (rows, cols) = (a.nrows(), a.ncols());
+    // Column-major copy: column j is w[j * rows..(j + 1) * rows].
+    let mut w = vec![0.0; rows * cols];
+    for j in 0..cols {
+        for i in 0..rows {
+            w[j * rows + i] = a[(i, j)];
+        }
+    }
+    let mut y = b.to_vec();
+    let mut diag = vec![0.0; cols];
+    for k in 0..cols {
+        let (head, tail) = w.split_at_mut((k + 1) * rows);
+        let v = &mut head[k * rows + k..(k + 1) * rows];
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            return None;
+        }
+        // v ← x + sign(x₀)‖x‖e₁; H = I − 2vvᵀ/vᵀv maps x to −sign(x₀)‖x‖e₁.
+        let alpha = if v[0] >= 0.0 { -norm } else { norm };
+        v[0] -= alpha;
+        let vtv: f64 = v.iter().map(|x| x * x).sum();
+        diag[k] = alpha;
+        for j in k + 1..cols {
+            let col = &mut tail[(j - k - 1) * rows + k..(j - k) * rows];
+            let f = 2.0 * v.iter().zip(col.iter()).map(|(p, q)| p * q).sum::<f64>() / vtv;
+            for (c, p) in col.iter_mut().zip(v.iter()) {
+                *c -= f * p;
+            }
+        }
+        let yk = &mut y[k..];
+        let f = 2.0 * v.iter().zip(yk.iter()).map(|(p, q)| p * q).sum::<f64>() / vtv;
+        for (c, p) in yk.iter_mut().zip(v.iter()) {
+            *c -= f * p;
+        }
+    }
+    let dmax = diag.iter().map(|d| d.abs()).fold(0.0, f64::max);
+    let dmin = diag.iter().map(|d| d.abs()).fold(f64::INFINITY, f64::min);
+    if dmin.is_nan() || dmin <= 0.0 || dmax / dmin > QR_CONDITION_LIMIT {
+        return None;
+    }
+    // Back substitution R z = (Qᵀb)₀..ₙ; R's strict upper part is in w above the diagonal.
+    let mut z = vec![0.0; cols];
+    for i in (0..cols).rev() {
+        let mut acc = y[i];
+        for j in i + 1..cols {
+            acc -= w[j * rows + i] * z[j];
+        }
+        z[i] = acc / diag[i];
+    }
+    let x: Vec<f64> = z.iter().zip(scale).map(|(zi, s)| zi * s).collect();
     x.iter().all(|v| v.is_finite()).then_some(x)
 }

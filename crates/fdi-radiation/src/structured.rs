@@ -200,7 +200,8 @@ impl Problem {
     }
 
     /// Levenberg–Marquardt on the cost over `(Q̃, ã, P̃)` with the structure built in, accepting
-    /// only steps that lower the cost and keep every pole in the open left half-plane.
+    /// only steps that lower the cost and keep every pole in the open left half-plane (Routh–Hurwitz
+    /// test of the scaled denominator).
     pub(crate) fn refine(&self, start: ScaledModel, iterations: usize) -> Refined {
         let n = start.q.degree().unwrap_or(0);
         let off = usize::from(self.with_constant);
@@ -271,7 +272,7 @@ impl Problem {
                 }
                 let cand = ScaledModel { a, p: Polynomial::new(p), q: Polynomial::new(q) };
                 let cost = self.cost(&cand);
-                if cost < cur_cost && is_hurwitz(&cand.q) {
+                if cost < cur_cost && cand.q.is_hurwitz() {
                     let decrease = cur_cost - cost;
                     cur = cand;
                     lambda = (lambda / 3.0).max(1e-12);
@@ -317,9 +318,4 @@ impl Problem {
         }
         g
     }
-}
-
-/// Whether every root of `q` lies in the open left half-plane.
-pub(crate) fn is_hurwitz(q: &Polynomial) -> bool {
-    q.roots().map(|r| r.iter().all(|p| p.re < 0.0)).unwrap_or(false)
 }
