@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod convert;
 mod fresp;
+mod inspect;
 
 /// Runs the binary with `args` in `dir`.
 fn fdi(dir: &Path, args: &[&str]) -> Output {

@@ -1,0 +1,55 @@
+//! `fdi convert`: any hydrodynamic file fdi reads, written as the tool-neutral JSON
+//! (`docs/hydro-db-json.md`), to a file (atomically) or to stdout (`-o -`).
+//!
+//! The reader's warnings and a one-line summary go to stderr, so stdout carries only the JSON.
+
+use std::path::Path;
+
+use fdi_io::HydroDatabase;
+
+use super::inspect::{fmt_sig, reader_format, rho_source};
+use crate::args::ConvertArgs;
+use crate::output;
+
+/// Runs `fdi convert`.
+pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
+    let db = super::read_database(&args.input, &args.read)?;
+    let json = fdi_io::neutral::to_json(&db);
+    let to_stdout = args.output.as_os_str() == "-";
+    let file = args.input.display();
+    for w in &db.warnings {
+        let at = w.line.map(|l| format!(":{l}")).unwrap_or_default();
+        output::note(&format!("note: {file}{at}: {} ({})", w.message, w.code));
+    }
+    if to_stdout {
+        output::stdout(&json)?;
+    } else {
+        super::wrote(&args.output, fdi_io::write_atomic(&args.output, json.as_bytes()))?;
+    }
+    let target = if to_stdout { "stdout".to_string() } else { args.output.display().to_string() };
+    output::note(&format!("wrote {target}: {}", summary(&db, &args.input, args)));
+    Ok(())
+}
+
+/// `6 DOFs, 58 frequencies 0.0383..5.98 rad/s, A∞ present, rho 1025 kg/m³ (default, --rho)`.
+fn summary(db: &HydroDatabase, input: &Path, args: &ConvertArgs) -> String {
+    let freqs = match (db.omega.first(), db.omega.last()) {
+        (Some(lo), Some(hi)) => {
+            format!("{} frequencies {}..{} rad/s", db.n_freqs(), fmt_sig(*lo, 3), fmt_sig(*hi, 3))
+        }
+        _ => "no finite frequencies".to_string(),
+    };
+    let limits = match (db.a_inf.is_some(), db.a_zero.is_some()) {
+        (true, true) => "A∞ and A(0) present",
+        (true, false) => "A∞ present",
+        (false, true) => "no A∞, A(0) present",
+        (false, false) => "no A∞",
+    };
+    let reader = reader_format(input, &args.read, db);
+    format!(
+        "{} DOFs, {freqs}, {limits}, rho {} kg/m³ ({})",
+        db.n_dofs(),
+        db.rho,
+        rho_source(db, reader, &args.read)
+    )
+}
