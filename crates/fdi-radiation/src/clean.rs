@@ -3,10 +3,12 @@
 //!
 //! Two tests, applied per coupling:
 //! - **negative damping** on a diagonal coupling (`Bᵢᵢ(ω) < 0` is impossible for a passive body);
-//! - **isolated spikes**: a sample that deviates from the cubic through its two nearest neighbours
-//!   on each side by far more than the coupling's typical deviation (median) and by a noticeable
-//!   fraction of the coupling's range. Removal is iterative (the worst point first, then the
-//!   test is repeated without it), so short clusters of bad points are found one by one.
+//! - **isolated spikes** ([`spikes`]): a sample that deviates from the cubic through its two
+//!   nearest neighbours on each side by far more than the coupling's typical deviation (median)
+//!   and by a noticeable fraction of the coupling's range, and whose removal clearly smooths its
+//!   neighbourhood. Removal is iterative, so short clusters of bad points are found one by one.
+//!
+//! `fdi inspect` reports the same spikes that `fdi fit --auto-clean` removes.
 //!
 //! The number removed is capped (default 15 % of the samples), strongest first.
 
@@ -43,8 +45,8 @@ pub enum WildReason {
         value: f64,
         /// The value the neighbours predict.
         expected: f64,
-        /// `|value − expected|` over the coupling's median deviation.
-        score: f64,
+        /// `|value − expected|` as a fraction of the coupling's range.
+        relative: f64,
     },
     /// Negative damping on a diagonal coupling.
     NegativeDamping {
@@ -58,10 +60,11 @@ pub enum WildReason {
 impl std::fmt::Display for WildReason {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
-            WildReason::Spike { quantity, value, expected, score } => write!(
+            WildReason::Spike { quantity, value, expected, relative } => write!(
                 f,
-                "spike in {}: {value:.4e} where the neighbours give {expected:.4e} ({score:.0}x the typical deviation)",
-                quantity.symbol()
+                "spike in {}: {value:.4e} where the neighbours give {expected:.4e} ({:.0} % of the range)",
+                quantity.symbol(),
+                100.0 * relative
             ),
             WildReason::NegativeDamping { value, max } => {
                 write!(f, "negative diagonal damping {value:.4e} (max {max:.4e})")
@@ -84,10 +87,6 @@ pub struct WildPoint {
 /// Thresholds of [`detect_wild_points`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CleanOptions {
-    /// A spike deviates by more than this many median deviations (default 12).
-    pub threshold: f64,
-    /// ... and by more than this fraction of the coupling's range (default 0.02).
-    pub min_relative: f64,
     /// At most this fraction of the samples is removed (default 0.15).
     pub max_fraction: f64,
     /// Whether the coupling is diagonal (then negative damping is wild).
@@ -97,7 +96,7 @@ pub struct CleanOptions {
 impl CleanOptions {
     /// The defaults for a diagonal (`true`) or off-diagonal coupling.
     pub fn new(diagonal: bool) -> Self {
-        CleanOptions { threshold: 12.0, min_relative: 0.02, max_fraction: 0.15, diagonal }
+        CleanOptions { max_fraction: 0.15, diagonal }
     }
 }
 
@@ -123,78 +122,180 @@ pub fn detect_wild_points(data: &RadiationData, options: &CleanOptions) -> Vec<W
             });
         }
     }
-    let series = [(Quantity::AddedMass, data.added_mass()), (Quantity::Damping, data.damping())];
-    while found.len() < cap {
-        let mut worst: Option<(usize, WildReason, f64)> = None;
-        for &(quantity, x) in &series {
-            let (lo, hi) = kept_range(x, &kept);
-            let range = hi - lo;
-            if range.is_nan() || range <= 0.0 {
-                continue;
-            }
-            let residuals: Vec<(usize, f64, f64)> = (0..n)
-                .filter(|&j| kept[j])
-                .filter_map(|j| predict(omega, x, &kept, j).map(|p| (j, x[j] - p, p)))
-                .collect();
-            if residuals.len() < 5 {
-                continue;
-            }
-            let mut abs: Vec<f64> = residuals.iter().map(|r| r.1.abs()).collect();
-            abs.sort_by(f64::total_cmp);
-            let median = abs[abs.len() / 2].max(1e-9 * range);
-            for &(j, r, p) in &residuals {
-                let score = r.abs() / median;
-                if score > options.threshold
-                    && r.abs() > options.min_relative * range
-                    && worst.as_ref().is_none_or(|w| score > w.2)
-                {
-                    worst = Some((
-                        j,
-                        WildReason::Spike { quantity, value: x[j], expected: p, score },
-                        score,
-                    ));
-                }
-            }
+    // Spikes in A and in B, on the samples left after the negative-damping test, strongest
+    // first (deviation relative to the coupling's range), up to the cap.
+    let idx: Vec<usize> = (0..n).filter(|&j| kept[j]).collect();
+    let w: Vec<f64> = idx.iter().map(|&j| omega[j]).collect();
+    let mut spiky: Vec<(usize, WildReason, f64)> = Vec::new();
+    for (quantity, x) in
+        [(Quantity::AddedMass, data.added_mass()), (Quantity::Damping, data.damping())]
+    {
+        let v: Vec<f64> = idx.iter().map(|&j| x[j]).collect();
+        let (lo, hi) = kept_range(&v);
+        let range = (hi - lo).max(f64::MIN_POSITIVE);
+        for o in spikes(&w, &v) {
+            let j = idx[o.index];
+            let reason = WildReason::Spike {
+                quantity,
+                value: x[j],
+                expected: o.expected,
+                relative: o.deviation / range,
+            };
+            spiky.push((j, reason, o.deviation / range));
         }
-        match worst {
-            Some((j, reason, _)) => {
-                kept[j] = false;
-                found.push(WildPoint { index: j, omega: omega[j], reason });
-            }
-            None => break,
+    }
+    spiky.sort_by(|a, b| b.2.total_cmp(&a.2));
+    for (j, reason, _) in spiky {
+        if found.len() >= cap {
+            break;
+        }
+        if kept[j] {
+            kept[j] = false;
+            found.push(WildPoint { index: j, omega: omega[j], reason });
         }
     }
     found
 }
 
-fn kept_range(x: &[f64], kept: &[bool]) -> (f64, f64) {
-    x.iter()
-        .zip(kept)
-        .filter(|(_, k)| **k)
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&v, _)| (lo.min(v), hi.max(v)))
+fn kept_range(x: &[f64]) -> (f64, f64) {
+    x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
 }
 
-/// The value at `j` predicted by the Lagrange polynomial through the two nearest kept samples on
-/// each side (interior points only: the prediction at the ends would be an extrapolation).
-fn predict(omega: &[f64], x: &[f64], kept: &[bool], j: usize) -> Option<f64> {
-    let left: Vec<usize> = (0..j).rev().filter(|&i| kept[i]).take(2).collect();
-    let right: Vec<usize> = (j + 1..omega.len()).filter(|&i| kept[i]).take(2).collect();
-    if left.is_empty() || right.is_empty() {
-        return None;
-    }
-    let nodes: Vec<usize> = left.iter().chain(&right).copied().collect();
-    let w = omega[j];
-    let mut acc = 0.0;
-    for &a in &nodes {
-        let mut l = 1.0;
-        for &b in &nodes {
+/// A wild point deviates from the cubic through its neighbours by more than this many times
+/// the median deviation of its coupling ...
+pub const WILD_MEDIAN_FACTOR: f64 = 10.0;
+
+/// ... and by more than this fraction of the coupling's range (max − min over frequency).
+pub const WILD_RANGE_FRACTION: f64 = 0.02;
+
+/// A candidate wild point is flagged only if leaving it out brings the largest deviation of
+/// its neighbours below this fraction of what it was (a clear improvement, not a tie).
+pub const WILD_SMOOTHING: f64 = 0.8;
+
+/// A sample that stands out from its neighbours (see [`spikes`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outlier {
+    /// Index of the sample.
+    pub index: usize,
+    /// Value of the cubic through the two nearest accepted neighbours on each side.
+    pub expected: f64,
+    /// |value − expected|.
+    pub deviation: f64,
+}
+
+/// The cubic through `(x[j], y[j])` for the four `nodes`, evaluated at `x0` (Lagrange form).
+pub(crate) fn cubic_at(x: &[f64], y: &[f64], nodes: [usize; 4], x0: f64) -> f64 {
+    let mut sum = 0.0;
+    for (a, &na) in nodes.iter().enumerate() {
+        let mut w = 1.0;
+        for (b, &nb) in nodes.iter().enumerate() {
             if a != b {
-                l *= (w - omega[b]) / (omega[a] - omega[b]);
+                w *= (x0 - x[nb]) / (x[na] - x[nb]);
             }
         }
-        acc += l * x[a];
+        sum += w * y[na];
     }
-    Some(acc)
+    sum
+}
+
+/// The cubic prediction of sample `j` from its four nearest samples that are not `excluded`:
+/// two on each side, or more on one side near the ends (extrapolating at the first and last
+/// sample); `None` when there are fewer than four.
+fn predict(omega: &[f64], values: &[f64], excluded: &[bool], j: usize) -> Option<f64> {
+    let below: Vec<usize> = (0..j).rev().filter(|&m| !excluded[m]).take(4).collect();
+    let above: Vec<usize> = (j + 1..values.len()).filter(|&m| !excluded[m]).take(4).collect();
+    let n_below = below.len().min(2).max(4usize.saturating_sub(above.len()));
+    let n_above = 4usize.checked_sub(n_below)?;
+    if n_below > below.len() || n_above > above.len() {
+        return None;
+    }
+    let mut nodes = [0; 4];
+    for (slot, &m) in nodes.iter_mut().zip(below[..n_below].iter().chain(&above[..n_above])) {
+        *slot = m;
+    }
+    Some(cubic_at(omega, values, nodes, omega[j]))
+}
+
+/// Suspected wild points of one coupling sampled at ascending `omega`: samples whose value
+/// deviates from the cubic through the two nearest neighbours on each side by more than
+/// [`WILD_MEDIAN_FACTOR`] times the median deviation of the coupling AND by more than
+/// [`WILD_RANGE_FRACTION`] of its range (max − min). Next to the ends, where a side has one
+/// sample, the cubic goes through it and three on the other side. The first and last samples
+/// are not tested: a cubic extrapolated to them is too unreliable on the coarse grids of BEM
+/// runs (their deviations do count in the smoothness test below, so that a spike at an end
+/// does not get its neighbour flagged).
+///
+/// A spike also pulls the cubics of its neighbours, whose stencils contain it. So a
+/// candidate (a sample above both thresholds) is flagged only when leaving it out makes its
+/// neighbourhood clearly smoother: the largest deviation of the samples within two places of
+/// it falls below [`WILD_SMOOTHING`] times what it was. Of the candidates that pass, the one
+/// whose removal smooths its neighbourhood most is flagged first and left out of the stencils
+/// from then on, and the search repeats.
+/// An under-resolved but smooth feature fails the test (leaving a sample out widens the
+/// neighbours' stencils and makes them worse); an isolated spike passes it, and its
+/// neighbours do not (leaving one of them out keeps the spike). At most a third of the
+/// samples are flagged; fewer than five samples, or a constant coupling, give none. Returns
+/// the outliers in ascending index order.
+///
+/// A peak sampled by fewer than about four points across its half-height width can still
+/// look like a spike; radiation coefficients rarely have such peaks, except near irregular
+/// frequencies and in narrow gaps between bodies.
+pub fn spikes(omega: &[f64], values: &[f64]) -> Vec<Outlier> {
+    let n = values.len().min(omega.len());
+    let (omega, values) = (&omega[..n], &values[..n]);
+    if n < 5 {
+        return Vec::new();
+    }
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let range = hi - lo;
+    if !(range.is_finite() && range > 0.0) {
+        return Vec::new();
+    }
+    let mut excluded = vec![false; n];
+    let deviation = |excluded: &[bool], j: usize| {
+        predict(omega, values, excluded, j).map(|p| (p, (values[j] - p).abs()))
+    };
+    // Interior samples only: the ends are never candidates.
+    let initial: Vec<Option<f64>> = (0..n)
+        .map(|j| if j == 0 || j == n - 1 { None } else { deviation(&excluded, j).map(|d| d.1) })
+        .collect();
+    let mut sorted: Vec<f64> = initial.iter().flatten().copied().collect();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[sorted.len() / 2];
+    let threshold = (WILD_MEDIAN_FACTOR * median).max(WILD_RANGE_FRACTION * range);
+    let mut candidate: Vec<bool> =
+        initial.iter().map(|d| d.is_some_and(|d| d > threshold)).collect();
+    // The largest deviation of the samples within two places of `j` (not `j` itself).
+    let roughness = |excluded: &[bool], j: usize| {
+        (j.saturating_sub(2)..(j + 3).min(n))
+            .filter(|&m| m != j && !excluded[m])
+            .filter_map(|m| deviation(excluded, m).map(|d| d.1))
+            .fold(0.0_f64, f64::max)
+    };
+    let mut found = Vec::new();
+    while found.len() < n / 3 {
+        // (index, expected, deviation, improvement of the neighbourhood)
+        let mut best: Option<(usize, f64, f64, f64)> = None;
+        for j in (0..n).filter(|&j| candidate[j]) {
+            let Some((expected, dev)) = deviation(&excluded, j).filter(|d| d.1 > threshold) else {
+                continue;
+            };
+            let before = roughness(&excluded, j);
+            excluded[j] = true;
+            let after = roughness(&excluded, j);
+            excluded[j] = false;
+            if after < WILD_SMOOTHING * before && best.is_none_or(|b| before - after > b.3) {
+                best = Some((j, expected, dev, before - after));
+            }
+        }
+        let Some((index, expected, dev, _)) = best else { break };
+        excluded[index] = true;
+        candidate[index] = false;
+        found.push(Outlier { index, expected, deviation: dev });
+    }
+    found.sort_by_key(|o| o.index);
+    found
 }
 
 #[cfg(test)]
@@ -246,5 +347,139 @@ mod tests {
         }
         let d = RadiationData::new(omega, a, b).unwrap();
         assert_eq!(detect_wild_points(&d, &CleanOptions::new(true)).len(), 3, "15 % of 20 samples");
+    }
+
+    /// `n` equally spaced frequencies from `w0` with step `dw`.
+    fn grid(w0: f64, dw: f64, n: usize) -> Vec<f64> {
+        (0..n).map(|j| w0 + dw * j as f64).collect()
+    }
+
+    /// A smooth, added-mass-like curve.
+    fn smooth_curve(omega: &[f64]) -> Vec<f64> {
+        omega.iter().map(|w| 1000.0 + 500.0 / (1.0 + w * w) + 40.0 * (2.0 * w).sin()).collect()
+    }
+
+    fn range(v: &[f64]) -> f64 {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        hi - lo
+    }
+
+    #[test]
+    fn a_smooth_curve_has_no_spikes() {
+        let omega = grid(0.1, 0.075, 40);
+        assert_eq!(spikes(&omega, &smooth_curve(&omega)), []);
+    }
+
+    #[test]
+    fn an_injected_spike_is_found_alone_with_the_value_it_replaced() {
+        let omega = grid(0.1, 0.075, 40);
+        let clean = smooth_curve(&omega);
+        let mut values = clean.clone();
+        let spike = 0.05 * range(&clean);
+        values[17] += spike;
+        let found = spikes(&omega, &values);
+        // Only the spike: its neighbours, whose stencils contain it, are not flagged with it.
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].index, 17);
+        assert!((found[0].expected - clean[17]).abs() < 1e-3 * range(&clean), "{found:?}");
+        assert!((found[0].deviation - spike).abs() < 1e-3 * range(&clean), "{found:?}");
+    }
+
+    #[test]
+    fn a_spike_below_two_percent_of_the_range_is_not_flagged() {
+        let omega = grid(0.1, 0.075, 40);
+        let mut values = smooth_curve(&omega);
+        values[20] -= 0.015 * range(&values);
+        assert_eq!(spikes(&omega, &values), []);
+    }
+
+    #[test]
+    fn two_separate_spikes_and_a_downward_one_are_all_found() {
+        // Non-uniform grid (equal periods, as WAMIT files often have).
+        let omega: Vec<f64> =
+            (0..50).rev().map(|j| 2.0 * std::f64::consts::PI / (3.0 + 0.5 * j as f64)).collect();
+        let clean = smooth_curve(&omega);
+        let mut values = clean.clone();
+        let r = range(&clean);
+        values[10] += 0.3 * r;
+        values[30] -= 0.1 * r;
+        values[31] += 0.1 * r;
+        let idx: Vec<usize> = spikes(&omega, &values).iter().map(|o| o.index).collect();
+        assert_eq!(idx, [10, 30, 31]);
+    }
+
+    #[test]
+    fn a_resolved_resonance_peak_is_not_flagged() {
+        // Damping of a second-order resonance, ζ = 0.1 at 1 rad/s: a peak 0.2 rad/s wide at half
+        // height, sampled every 0.02 rad/s; the peak is 60 times the low-frequency values.
+        let omega = grid(0.05, 0.02, 150);
+        let zeta = 0.1;
+        let b: Vec<f64> = omega
+            .iter()
+            .map(|w| 2.0 * zeta * w.powi(3) / ((1.0 - w * w).powi(2) + (2.0 * zeta * w).powi(2)))
+            .collect();
+        assert!(b.iter().copied().fold(0.0, f64::max) > 4.0);
+        assert_eq!(spikes(&omega, &b), []);
+        // The same peak with one corrupted sample on its flank: found.
+        let mut spiked = b.clone();
+        spiked[40] += 0.2 * range(&b);
+        let idx: Vec<usize> = spikes(&omega, &spiked).iter().map(|o| o.index).collect();
+        assert_eq!(idx, [40]);
+    }
+
+    #[test]
+    fn an_under_resolved_smooth_step_is_not_flagged() {
+        // A step about one sample wide on a grid of equal period steps (12 s to 2 s), like the
+        // fall of an added mass where the wavelength passes the hull length: the cubics through
+        // the neighbours miss it by more than 2 % of the range, but no sample is isolated.
+        let omega: Vec<f64> =
+            (0..41).map(|j| 2.0 * std::f64::consts::PI / (12.0 - 0.25 * j as f64)).collect();
+        let values: Vec<f64> =
+            omega.iter().map(|w| 1.0 + 0.9 * ((w - 1.2) / 0.05).tanh()).collect();
+        let stencil_misses = (2..39).any(|j| {
+            let p = cubic_at(&omega, &values, [j - 2, j - 1, j + 1, j + 2], omega[j]);
+            (values[j] - p).abs() > 0.02 * range(&values)
+        });
+        assert!(stencil_misses);
+        assert_eq!(spikes(&omega, &values), []);
+    }
+
+    #[test]
+    fn spikes_next_to_the_ends_are_found_without_their_neighbours() {
+        let omega = grid(0.1, 0.1, 20);
+        let clean = smooth_curve(&omega);
+        let r = range(&clean);
+        for at in [1, 2, 17, 18] {
+            let mut values = clean.clone();
+            values[at] -= 0.2 * r;
+            let idx: Vec<usize> = spikes(&omega, &values).iter().map(|o| o.index).collect();
+            assert_eq!(idx, [at]);
+        }
+        // The end samples themselves are not tested.
+        for at in [0, 19] {
+            let mut values = clean.clone();
+            values[at] -= 0.2 * r;
+            let idx: Vec<usize> = spikes(&omega, &values).iter().map(|o| o.index).collect();
+            assert!(idx.is_empty(), "spike at {at}: {idx:?}");
+        }
+    }
+
+    #[test]
+    fn short_series_and_constants_have_no_spikes() {
+        let omega = grid(0.1, 0.1, 20);
+        let mut values = smooth_curve(&omega);
+        values[2] += 1e4;
+        assert_eq!(spikes(&omega[..4], &values[..4]), []);
+        assert_eq!(spikes(&omega, &[7.0; 20]), []);
+    }
+
+    #[test]
+    fn the_cubic_reproduces_a_cubic() {
+        let x = [0.0, 1.0, 3.0, 4.5];
+        let y: Vec<f64> = x.iter().map(|t| 2.0 - t + 0.5 * t * t - 0.25 * t * t * t).collect();
+        let t = 2.0;
+        let want = 2.0 - t + 0.5 * t * t - 0.25 * t * t * t;
+        assert!((cubic_at(&x, &y, [0, 1, 2, 3], t) - want).abs() < 1e-12);
     }
 }
