@@ -39,7 +39,8 @@ fn summary(i: usize, k: usize, m: &RadiationModel) -> String {
     for p in poles {
         let _ = writeln!(s, "    pole {} {:+}j", sig(p.re), sig(p.im));
     }
-    let scan: Vec<String> = m.order_scan.iter().map(|e| format!("{}:{:.4}/{:.4}", e.order, e.r2_a, e.r2_b)).collect();
+    let scan: Vec<String> =
+        m.order_scan.iter().map(|e| format!("{}:{:.4}/{:.4}", e.order, e.r2_a, e.r2_b)).collect();
     let _ = writeln!(s, "    scan {}", scan.join(" "));
     s
 }
@@ -59,7 +60,11 @@ fn identify_demo(estimate: bool) -> String {
         let model = if estimate {
             fdi_radiation::identify_estimating_a_inf(&data, &options)
         } else {
-            fdi_radiation::identify(&data, db.a_inf.as_ref().expect("demo has A_inf").get(i, k), &options)
+            fdi_radiation::identify(
+                &data,
+                db.a_inf.as_ref().expect("demo has A_inf").get(i, k),
+                &options,
+            )
         }
         .expect("identification succeeds");
         assert!(model.stable, "{}-{} must be stable", i + 1, k + 1);

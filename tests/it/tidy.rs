@@ -46,9 +46,13 @@ fn crates_depend_only_downwards() {
         ("fdi-cli", &["fdi-poly", "fdi-fit", "fdi-radiation", "fdi-io"]),
     ];
     for (name, ok) in allowed {
-        let manifest = std::fs::read_to_string(root().join("crates").join(name).join("Cargo.toml")).expect("manifest");
+        let manifest = std::fs::read_to_string(root().join("crates").join(name).join("Cargo.toml"))
+            .expect("manifest");
         for dep in fdi_dependencies(&manifest) {
-            assert!(ok.contains(&dep.as_str()), "{name} depends on {dep}, which the layering forbids");
+            assert!(
+                ok.contains(&dep.as_str()),
+                "{name} depends on {dep}, which the layering forbids"
+            );
         }
     }
 }
@@ -76,7 +80,12 @@ fn no_process_exit_or_dbg_in_sources() {
         let text = std::fs::read_to_string(&f).expect("source file");
         for (n, line) in text.lines().enumerate() {
             let code = line.split("//").next().unwrap_or_default();
-            assert!(!code.contains("process::exit("), "{}:{}: return an ExitCode instead", f.display(), n + 1);
+            assert!(
+                !code.contains("process::exit("),
+                "{}:{}: return an ExitCode instead",
+                f.display(),
+                n + 1
+            );
             assert!(!code.contains("dbg!("), "{}:{}: leftover dbg!", f.display(), n + 1);
         }
     }

@@ -5,7 +5,6 @@
 //! with `h₀ = max |H|`. A model `P̃(s̃)/Q̃(s̃)` with `Q̃` monic maps back to
 //! `Q(s) = ω₀ⁿ Q̃(s/ω₀)` (monic) and `P(s) = h₀ ω₀ⁿ P̃(s/ω₀)`.
 
-
 // Index loops here mirror the sums of the equations (row l, power k); iterator chains over
 // several parallel arrays would hide them.
 #![allow(clippy::needless_range_loop)]

@@ -226,7 +226,10 @@ impl ModelFile {
             finite(&at("r2_a"), [c.r2_a])?;
             finite(&at("r2_b"), [c.r2_b])?;
             finite(&at("dropped"), c.dropped.iter().copied())?;
-            finite(&at("negative_bands"), c.negative_bands.iter().flat_map(|(lo, hi)| std::iter::once(*lo).chain(*hi)))?;
+            finite(
+                &at("negative_bands"),
+                c.negative_bands.iter().flat_map(|(lo, hi)| std::iter::once(*lo).chain(*hi)),
+            )?;
             finite(&at("rms_rel_error"), c.rms_rel_error)?;
             for (s_idx, s) in c.order_scan.iter().enumerate() {
                 finite(&at(&format!("order_scan[{s_idx}]")), [s.r2_a, s.r2_b])?;

@@ -24,7 +24,11 @@ pub(crate) fn run(args: &DemoArgs) -> anyhow::Result<()> {
     let dir = &args.out_dir;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let db = fdi_io::capytaine::parse(DEMO_NC).context("reading the embedded demo data")?;
-    let source = SourceInfo { file: DEMO_NAME.to_string(), format: "capytaine".into(), sha256: sha256_hex(DEMO_NC) };
+    let source = SourceInfo {
+        file: DEMO_NAME.to_string(),
+        format: "capytaine".into(),
+        sha256: sha256_hex(DEMO_NC),
+    };
     let config = FitConfig { passivity: Some(PassivityArg::Enforce), ..FitConfig::default() };
     let outputs = Outputs {
         model: Some(dir.join("model.json")),

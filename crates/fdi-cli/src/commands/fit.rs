@@ -13,10 +13,13 @@ use std::time::Instant;
 
 use anyhow::{Context, anyhow, bail};
 use fdi_io::HydroDatabase;
-use fdi_io::model::{CouplingModel, CouplingStates, ModelFile, OrderScanEntry, SourceInfo, StateSpaceFile};
+use fdi_io::model::{
+    CouplingModel, CouplingStates, ModelFile, OrderScanEntry, SourceInfo, StateSpaceFile,
+};
 use fdi_radiation::clean::{CleanOptions, detect_wild_points};
 use fdi_radiation::{
-    CouplingOverride, MatrixData, MatrixModel, MatrixOptions, OrderRule, PassivityMode, RadiationOptions,
+    CouplingOverride, MatrixData, MatrixModel, MatrixOptions, OrderRule, PassivityMode,
+    RadiationOptions,
 };
 use serde::{Deserialize, Serialize};
 
@@ -108,14 +111,18 @@ impl FitConfig {
         if !path.exists() {
             return Err(usage(format!("{}: no such file", path.display())));
         }
-        let is_model = path.extension().is_some_and(|e| e == "json" || e == "msgpack" || e == "mpk");
+        let is_model =
+            path.extension().is_some_and(|e| e == "json" || e == "msgpack" || e == "mpk");
         if is_model {
             let model = fdi_io::model::read_model(path)?;
-            return serde_json::from_value(model.options)
-                .with_context(|| format!("{}: the model file's options are not a fit configuration", path.display()));
+            return serde_json::from_value(model.options).with_context(|| {
+                format!("{}: the model file's options are not a fit configuration", path.display())
+            });
         }
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-        toml::from_str(&text).map_err(|e| usage(format!("{}: {}", path.display(), e.to_string().trim_end())))
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        toml::from_str(&text)
+            .map_err(|e| usage(format!("{}: {}", path.display(), e.to_string().trim_end())))
     }
 
     /// Overrides the configuration with the flags given on the command line.
@@ -226,7 +233,9 @@ pub(crate) fn execute(
     let estimate = match config.ainf {
         Some(AinfArg::Estimate) => true,
         Some(AinfArg::Given) if db.a_inf.is_none() => {
-            bail!("{file} has no infinite-frequency added mass (A∞); use --ainf estimate to estimate it with K(s)")
+            bail!(
+                "{file} has no infinite-frequency added mass (A∞); use --ainf estimate to estimate it with K(s)"
+            )
         }
         Some(AinfArg::Given) => false,
         None => db.a_inf.is_none(),
@@ -248,7 +257,9 @@ pub(crate) fn execute(
         }
     }
     if estimate && config.ainf.is_none() {
-        notes.push(format!("{file} has no A∞: it is estimated jointly with K(s) for every coupling"));
+        notes.push(format!(
+            "{file} has no A∞: it is estimated jointly with K(s) for every coupling"
+        ));
     }
     if config.auto_clean == Some(true) {
         let removed = auto_clean(db, &mut jobs);
@@ -272,13 +283,20 @@ pub(crate) fn execute(
     let matrix = fdi_radiation::identify_matrix(&data, &options)?;
     let seconds = started.elapsed().as_secs_f64();
     if !matrix.failures.is_empty() {
-        let list: Vec<String> =
-            matrix.failures.iter().map(|f| format!("{}-{}: {}", f.i + 1, f.k + 1, f.error)).collect();
+        let list: Vec<String> = matrix
+            .failures
+            .iter()
+            .map(|f| format!("{}-{}: {}", f.i + 1, f.k + 1, f.error))
+            .collect();
         bail!("identification failed for {} coupling(s): {}", list.len(), list.join("; "));
     }
     for &(i, k) in &matrix.zero_couplings {
         if selected.contains(&(i, k)) {
-            notes.push(format!("coupling {}-{} is zero at every frequency and was skipped", i + 1, k + 1));
+            notes.push(format!(
+                "coupling {}-{} is zero at every frequency and was skipped",
+                i + 1,
+                k + 1
+            ));
         }
     }
 
@@ -295,7 +313,8 @@ pub(crate) fn execute(
         super::wrote(path, fdi_io::hydrodyn::write_ss(path, &title, &blocks))?;
     }
     if let Some(path) = &outputs.report {
-        let html = render_html(&report_data(db, &model, &matrix, &data, &jobs, &config, notes.clone())?);
+        let html =
+            render_html(&report_data(db, &model, &matrix, &data, &jobs, &config, notes.clone())?);
         super::wrote(path, fdi_io::write_atomic(path, html.as_bytes()))?;
     }
     if outputs.json {
@@ -307,11 +326,20 @@ pub(crate) fn execute(
 }
 
 /// Parses `all`, `diag` or `3-3,5-3` into 0-based couplings, checking each has data.
-fn select_couplings(db: &HydroDatabase, spec: &str, file: &str) -> anyhow::Result<Vec<(usize, usize)>> {
+fn select_couplings(
+    db: &HydroDatabase,
+    spec: &str,
+    file: &str,
+) -> anyhow::Result<Vec<(usize, usize)>> {
     let n = db.n_dofs();
     let has = |i: usize, k: usize| {
         db.coupling_has_data(i, k)
-            && (db.added_mass.coupling(i, k).iter().chain(db.damping.coupling(i, k)).any(|&v| v != 0.0))
+            && (db
+                .added_mass
+                .coupling(i, k)
+                .iter()
+                .chain(db.damping.coupling(i, k))
+                .any(|&v| v != 0.0))
     };
     match spec.trim() {
         "all" => Ok((0..n)
@@ -353,28 +381,46 @@ pub(crate) fn significant(db: &HydroDatabase, i: usize, k: usize) -> bool {
 
 /// Parses a 1-based `i-k` into 0-based indices.
 fn parse_coupling(s: &str, n: usize) -> anyhow::Result<(usize, usize)> {
-    let parsed = s.split_once('-').and_then(|(a, b)| Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?)));
+    let parsed = s.split_once('-').and_then(|(a, b)| {
+        Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
+    });
     match parsed {
         Some((i, k)) if (1..=n).contains(&i) && (1..=n).contains(&k) => Ok((i - 1, k - 1)),
-        Some((i, k)) => Err(usage(format!("coupling {i}-{k} is out of range: the file has DOFs 1..{n}"))),
-        None => Err(usage(format!("invalid coupling `{s}`: expected `i-k` with 1-based DOF numbers, e.g. 3-5"))),
+        Some((i, k)) => {
+            Err(usage(format!("coupling {i}-{k} is out of range: the file has DOFs 1..{n}")))
+        }
+        None => Err(usage(format!(
+            "invalid coupling `{s}`: expected `i-k` with 1-based DOF numbers, e.g. 3-5"
+        ))),
     }
 }
 
 /// Resolves ranges, orders and explicit drops of the selected couplings.
-fn resolve_jobs(db: &HydroDatabase, config: &FitConfig, selected: &[(usize, usize)]) -> anyhow::Result<Vec<Job>> {
+fn resolve_jobs(
+    db: &HydroDatabase,
+    config: &FitConfig,
+    selected: &[(usize, usize)],
+) -> anyhow::Result<Vec<Job>> {
     let n = db.n_dofs();
-    let mut jobs: Vec<Job> =
-        selected.iter().map(|&(i, k)| Job { i, k, dropped: Vec::new(), range: None, order: None }).collect();
+    let mut jobs: Vec<Job> = selected
+        .iter()
+        .map(|&(i, k)| Job { i, k, dropped: Vec::new(), range: None, order: None })
+        .collect();
     let find = |jobs: &mut Vec<Job>, i: usize, k: usize, what: &str| -> anyhow::Result<usize> {
         jobs.iter().position(|j| j.i == i && j.k == k).ok_or_else(|| {
-            usage(format!("{what} names coupling {}-{}, which is not among the couplings fitted", i + 1, k + 1))
+            usage(format!(
+                "{what} names coupling {}-{}, which is not among the couplings fitted",
+                i + 1,
+                k + 1
+            ))
         })
     };
     for (c, &order) in &config.orders {
         let (i, k) = parse_coupling(c, n)?;
         if order == usize::MAX || order < 1 {
-            return Err(usage(format!("invalid order `{c}={order}`: expected `i-k=N` with N >= 2")));
+            return Err(usage(format!(
+                "invalid order `{c}={order}`: expected `i-k=N` with N >= 2"
+            )));
         }
         let idx = find(&mut jobs, i, k, &format!("--order {c}={order}"))?;
         jobs[idx].order = Some(order);
@@ -387,7 +433,11 @@ fn resolve_jobs(db: &HydroDatabase, config: &FitConfig, selected: &[(usize, usiz
         if lo.is_some() || hi.is_some() {
             let (lo, hi) = (lo.unwrap_or(0.0), hi.unwrap_or(f64::INFINITY));
             if lo >= hi {
-                return Err(usage(format!("empty frequency range {lo} .. {hi} rad/s for coupling {}-{}", j.i + 1, j.k + 1)));
+                return Err(usage(format!(
+                    "empty frequency range {lo} .. {hi} rad/s for coupling {}-{}",
+                    j.i + 1,
+                    j.k + 1
+                )));
             }
             j.range = Some((lo, hi));
         }
@@ -404,10 +454,13 @@ fn resolve_jobs(db: &HydroDatabase, config: &FitConfig, selected: &[(usize, usiz
         }
     }
     for d in &config.drop {
-        let (c, w) = d
-            .split_once('@')
-            .ok_or_else(|| usage(format!("invalid --drop `{d}`: expected `i-k@omega` or `*@omega`")))?;
-        let w: f64 = w.trim().parse().map_err(|_| usage(format!("invalid --drop `{d}`: `{w}` is not a frequency")))?;
+        let (c, w) = d.split_once('@').ok_or_else(|| {
+            usage(format!("invalid --drop `{d}`: expected `i-k@omega` or `*@omega`"))
+        })?;
+        let w: f64 = w
+            .trim()
+            .parse()
+            .map_err(|_| usage(format!("invalid --drop `{d}`: `{w}` is not a frequency")))?;
         let f = nearest(&db.omega, w, &format!("--drop {d}"))?;
         let targets: Vec<usize> = if c.trim() == "*" {
             (0..jobs.len()).collect()
@@ -476,7 +529,9 @@ fn matrix_options(
     base.method = config.method.unwrap_or(MethodArg::Sk).to_method();
     if let Some(m) = config.max_order {
         if m < 2 {
-            return Err(usage(format!("--max-order {m}: the smallest radiation model has order 2")));
+            return Err(usage(format!(
+                "--max-order {m}: the smallest radiation model has order 2"
+            )));
         }
         base.max_order = m;
     }
@@ -529,7 +584,8 @@ fn model_file(
     matrix: &MatrixModel,
     jobs: &[Job],
 ) -> anyhow::Result<ModelFile> {
-    let mut file = ModelFile::new(env!("CARGO_PKG_VERSION"), source, options, db.dof_labels.clone());
+    let mut file =
+        ModelFile::new(env!("CARGO_PKG_VERSION"), source, options, db.dof_labels.clone());
     for c in &matrix.couplings {
         let m = &c.model;
         let job = jobs.iter().find(|j| j.i == c.i && j.k == c.k);
@@ -547,16 +603,26 @@ fn model_file(
             r2_b: m.r2_b,
             stable: m.stable,
             passive: m.passivity.as_ref().map(|p| p.passive),
-            dropped: job.map(|j| j.dropped.iter().map(|d| db.omega[d.0]).collect()).unwrap_or_default(),
+            dropped: job
+                .map(|j| j.dropped.iter().map(|d| db.omega[d.0]).collect())
+                .unwrap_or_default(),
             order_scan: m
                 .order_scan
                 .iter()
-                .map(|e| OrderScanEntry { order: e.order, r2_a: e.r2_a, r2_b: e.r2_b, stable: e.stable, passive: e.passive })
+                .map(|e| OrderScanEntry {
+                    order: e.order,
+                    r2_a: e.r2_a,
+                    r2_b: e.r2_b,
+                    stable: e.stable,
+                    passive: e.passive,
+                })
                 .collect(),
             negative_bands: m
                 .passivity
                 .as_ref()
-                .map(|p| p.negative_bands.iter().map(|b| (b.0, b.1.is_finite().then_some(b.1))).collect())
+                .map(|p| {
+                    p.negative_bands.iter().map(|b| (b.0, b.1.is_finite().then_some(b.1))).collect()
+                })
                 .unwrap_or_default(),
             rms_rel_error: Some(m.fit_report.rms_rel_error),
             n_points: Some(m.n_freqs),
@@ -564,7 +630,9 @@ fn model_file(
     }
     let ss = matrix.to_state_space();
     let sys = &ss.system;
-    let rows = |v: &[f64], r: usize, c: usize| (0..r).map(|i| v[i * c..(i + 1) * c].to_vec()).collect::<Vec<_>>();
+    let rows = |v: &[f64], r: usize, c: usize| {
+        (0..r).map(|i| v[i * c..(i + 1) * c].to_vec()).collect::<Vec<_>>()
+    };
     file.state_space = Some(StateSpaceFile {
         a: rows(&sys.a, sys.n_states, sys.n_states),
         b: rows(&sys.b, sys.n_states, sys.n_inputs),
@@ -573,7 +641,12 @@ fn model_file(
         states_per_coupling: ss
             .blocks
             .iter()
-            .map(|b| CouplingStates { i: b.i + 1, k: b.k + 1, start: b.offset, n_states: b.n_states })
+            .map(|b| CouplingStates {
+                i: b.i + 1,
+                k: b.k + 1,
+                start: b.offset,
+                n_states: b.n_states,
+            })
             .collect(),
     });
     file.validate().context("the model file failed its own validation")?;
@@ -593,7 +666,8 @@ fn report_data(
     for c in &matrix.couplings {
         let m = &c.model;
         let job = jobs.iter().find(|j| j.i == c.i && j.k == c.k);
-        let dropped_idx: Vec<usize> = job.map(|j| j.dropped.iter().map(|d| d.0).collect()).unwrap_or_default();
+        let dropped_idx: Vec<usize> =
+            job.map(|j| j.dropped.iter().map(|d| d.0).collect()).unwrap_or_default();
         let (lo, hi) = m.omega_range;
         let kept: Vec<usize> = (0..db.n_freqs())
             .filter(|&f| db.omega[f] >= lo && db.omega[f] <= hi && !dropped_idx.contains(&f))
@@ -604,9 +678,11 @@ fn report_data(
         let grid = log_grid(lo / 10.0, hi * 10.0, 400);
         let rec = m.reconstruct(&grid);
         let t = fdi_radiation::time::default_time_grid(m);
-        let cd = data.coupling(c.i, c.k).in_range(lo, hi).unwrap_or_else(|_| data.coupling(c.i, c.k));
+        let cd =
+            data.coupling(c.i, c.k).in_range(lo, hi).unwrap_or_else(|_| data.coupling(c.i, c.k));
         let cd = cd.without_indices(&[]).unwrap_or(cd);
-        let imp = fdi_radiation::time::compare_impulse(&cd, m, &t, fdi_radiation::time::Tail::default());
+        let imp =
+            fdi_radiation::time::compare_impulse(&cd, m, &t, fdi_radiation::time::Tail::default());
         couplings.push(CouplingReport {
             i: c.i + 1,
             k: c.k + 1,
@@ -618,19 +694,32 @@ fn report_data(
             r2_b: m.r2_b,
             stable: m.stable,
             passive: m.passivity.as_ref().map(|p| p.passive),
-            negative_bands: m.passivity.as_ref().map(|p| p.negative_bands.clone()).unwrap_or_default(),
+            negative_bands: m
+                .passivity
+                .as_ref()
+                .map(|p| p.negative_bands.clone())
+                .unwrap_or_default(),
             k_data: kept.iter().map(|&f| (b[f], db.omega[f] * (a[f] - m.a_inf))).collect(),
             added_mass: kept.iter().map(|&f| a[f]).collect(),
             damping: kept.iter().map(|&f| b[f]).collect(),
             omega,
             dropped: job
-                .map(|j| j.dropped.iter().map(|(f, why)| (db.omega[*f], a[*f], b[*f], why.clone())).collect())
+                .map(|j| {
+                    j.dropped
+                        .iter()
+                        .map(|(f, why)| (db.omega[*f], a[*f], b[*f], why.clone()))
+                        .collect()
+                })
                 .unwrap_or_default(),
             a_hat: rec.added_mass.clone(),
             b_hat: rec.damping.clone(),
             k_hat: rec.kernel.iter().map(|k| (k.re, k.im)).collect(),
             model_omega: grid,
-            order_scan: m.order_scan.iter().map(|e| (e.order, e.r2_a, e.r2_b, e.stable, e.passive)).collect(),
+            order_scan: m
+                .order_scan
+                .iter()
+                .map(|e| (e.order, e.r2_a, e.r2_b, e.stable, e.passive))
+                .collect(),
             time: imp.t.clone(),
             k_t_data: imp.from_data.clone(),
             k_t_model: imp.from_model.clone(),
@@ -652,11 +741,15 @@ fn report_data(
     options_summary.push(("dropped samples".into(), config.drop.len().to_string()));
     Ok(ReportData {
         title: format!("fdi radiation models of {}", model.source.file),
-        source: format!("{} ({}), sha256 {}", model.source.file, model.source.format, model.source.sha256),
+        source: format!(
+            "{} ({}), sha256 {}",
+            model.source.file, model.source.format, model.source.sha256
+        ),
         options_summary,
         r2_threshold: config.r2.unwrap_or(0.99),
         couplings,
-        mimo_min_eig: mimo.map(|p| p.omega.iter().copied().zip(p.min_eigenvalue.iter().copied()).collect()),
+        mimo_min_eig: mimo
+            .map(|p| p.omega.iter().copied().zip(p.min_eigenvalue.iter().copied()).collect()),
         notes,
     })
 }
@@ -667,7 +760,13 @@ fn log_grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 }
 
 /// The human-readable summary: one line per coupling.
-fn table(model: &ModelFile, jobs: &[Job], db: &HydroDatabase, seconds: f64, notes: &[String]) -> String {
+fn table(
+    model: &ModelFile,
+    jobs: &[Job],
+    db: &HydroDatabase,
+    seconds: f64,
+    notes: &[String],
+) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -679,9 +778,17 @@ fn table(model: &ModelFile, jobs: &[Job], db: &HydroDatabase, seconds: f64, note
         db.omega[0],
         db.omega[db.n_freqs() - 1]
     );
-    let _ = writeln!(s, "{:>5} {:>5} {:>8} {:>8} {:>6} {:>7} {:>12} {:>8}", "i-k", "order", "R2_A", "R2_B", "stable", "passive", "A_inf", "dropped");
+    let _ = writeln!(
+        s,
+        "{:>5} {:>5} {:>8} {:>8} {:>6} {:>7} {:>12} {:>8}",
+        "i-k", "order", "R2_A", "R2_B", "stable", "passive", "A_inf", "dropped"
+    );
     for c in &model.couplings {
-        let total = jobs.iter().find(|j| j.i + 1 == c.i && j.k + 1 == c.k).map(|j| j.dropped.len()).unwrap_or(0);
+        let total = jobs
+            .iter()
+            .find(|j| j.i + 1 == c.i && j.k + 1 == c.k)
+            .map(|j| j.dropped.len())
+            .unwrap_or(0);
         let passive = match c.passive {
             Some(true) => "yes",
             Some(false) => "NO",
@@ -705,7 +812,13 @@ fn table(model: &ModelFile, jobs: &[Job], db: &HydroDatabase, seconds: f64, note
         let _ = writeln!(s, "* A_inf estimated from the data");
     }
     let states = model.state_space.as_ref().map(|ss| ss.n_states).unwrap_or(0);
-    let _ = writeln!(s, "{} couplings identified in {:.1} ms; {} states in the assembled model", model.couplings.len(), seconds * 1e3, states);
+    let _ = writeln!(
+        s,
+        "{} couplings identified in {:.1} ms; {} states in the assembled model",
+        model.couplings.len(),
+        seconds * 1e3,
+        states
+    );
     for n in notes {
         let _ = writeln!(s, "note: {n}");
     }

@@ -32,13 +32,20 @@ pub(crate) fn read_database(path: &Path, args: &ReadArgs) -> anyhow::Result<fdi_
     }
     let options = read_options(args);
     fdi_io::read(path, &options).map_err(|e| {
-        if matches!(e.kind, fdi_io::ReadErrorKind::UnknownFormat(_)) { usage(e.to_string()) } else { e.into() }
+        if matches!(e.kind, fdi_io::ReadErrorKind::UnknownFormat(_)) {
+            usage(e.to_string())
+        } else {
+            e.into()
+        }
     })
 }
 
 /// The reader options `args` describe.
 pub(crate) fn read_options(args: &ReadArgs) -> fdi_io::ReadOptions {
-    let mut options = fdi_io::ReadOptions { format: args.format.and_then(|f| f.to_format()), ..Default::default() };
+    let mut options = fdi_io::ReadOptions {
+        format: args.format.and_then(|f| f.to_format()),
+        ..Default::default()
+    };
     if let Some(rho) = args.rho {
         options.rho = rho;
     }
