@@ -14,6 +14,15 @@
 //!
 //! The search stops at the smallest order the [`OrderRule`](crate::OrderRule) accepts (and that
 //! is passive, with [`PassivityMode::Select`]).
+//!
+//! **Why WA fits `K(jω)` with a prescribed zero rather than `K(jω)/(jω)`.** The toolbox fits
+//! `K/(jω)` by `P'/Q` with `deg P' = n − 2`. Fitting `K` by `s P'(s)/Q(s)` (fdi-fit with
+//! `zeros_at_origin = 1`, `num_degree = n − 1`) is the same family of models, and with weights
+//! `1/ω²` the same least-squares problem, since `|Q K/(jω) − P'|² = |Q K − jω P'|²/ω²`
+//! ([`Weighting::AddedMass`], the default). Doing it this way keeps the weighting a free choice
+//! ([`Weighting`]), returns the kernel in the form the rest of the crate uses, and lets fdi-fit's
+//! stability enforcement act on the kernel's own denominator. Either way the zero at s = 0 and the
+//! relative degree are exact (the numerator coefficient of s⁰ is not a parameter).
 
 use fdi_fit::{FitOptions, FrequencyResponse, Stability};
 
@@ -372,6 +381,7 @@ fn run(
     let mut cands: Vec<Candidate> = Vec::new();
     let mut chosen: Option<(usize, OrderSelection)> = None;
     let mut first_r2: Option<usize> = None;
+    let mut enforced_at: Option<(usize, EnforcementReport)> = None;
     for n in orders {
         let cand = match ctx.fit_order(n) {
             Ok(c) => c,
@@ -392,12 +402,32 @@ fn run(
             first_r2 = Some(idx);
         }
         if chosen.is_none() {
-            if options.passivity == PassivityMode::Select {
-                if meets && passive {
+            match options.passivity {
+                PassivityMode::Select if meets && passive => {
                     chosen = Some((idx, OrderSelection::ThresholdPassive));
                 }
-            } else if meets {
-                chosen = Some((idx, OrderSelection::Threshold));
+                PassivityMode::Enforce if meets && !passive => {
+                    // Enforce at this order; if the constrained numerator still meets the R² rule
+                    // take it, else go on to the next order, where the denominator has more
+                    // freedom and enforcement usually costs less (a low-order fit that dips
+                    // below zero outside the data band can lose several percent of R²).
+                    let mut enforced = cands[idx].clone();
+                    let report = ctx.enforce(&mut enforced)?;
+                    let ok = report.success
+                        && options.order_rule.accepts(enforced.r2_a, enforced.r2_b, options.r2_threshold);
+                    if ok {
+                        cands[idx] = enforced;
+                        enforced_at = Some((idx, report));
+                        chosen = Some((idx, OrderSelection::Threshold));
+                    }
+                }
+                PassivityMode::Select | PassivityMode::Enforce => {
+                    if meets && passive {
+                        chosen = Some((idx, OrderSelection::ThresholdPassive));
+                    }
+                }
+                _ if meets => chosen = Some((idx, OrderSelection::Threshold)),
+                _ => {}
             }
         }
         if chosen.is_some() && !options.scan_to_max {
@@ -420,8 +450,9 @@ fn run(
     };
     let order_scan = cands.iter().map(Candidate::entry).collect();
     let mut c = cands.swap_remove(idx);
-    let enforcement = match (&options.passivity, &c.passivity) {
-        (PassivityMode::Enforce, Some(p)) if !p.passive => Some(ctx.enforce(&mut c)?),
+    let enforcement = match (&options.passivity, &c.passivity, enforced_at) {
+        (_, _, Some((at, report))) if at == idx => Some(report),
+        (PassivityMode::Enforce, Some(p), _) if !p.passive => Some(ctx.enforce(&mut c)?),
         _ => None,
     };
     let omega = data.omega();
