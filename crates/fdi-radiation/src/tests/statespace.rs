@@ -103,3 +103,39 @@ fn impulse_response_of_the_modal_form_is_the_residue_sum() {
     // K(0⁺) = leading numerator coefficient for a monic denominator of relative degree 1.
     assert!((h[0] - m.kernel.num.leading()).abs() < 1e-9 * hmax);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+
+    /// Random stable kernels: WA at the true order recovers the coefficients, and the modal
+    /// realisation reproduces the identified kernel on a wide grid.
+    #[test]
+    fn random_kernels_are_recovered_and_realised(
+        n_pairs in 1usize..=3,
+        real in proptest::bool::ANY,
+        w in proptest::collection::vec(0.2f64..2.5, 4),
+        zeta in proptest::collection::vec(0.1f64..0.8, 4),
+        z in proptest::collection::vec(0.1f64..3.0, 6),
+        gain in 1.0e5f64..1.0e7,
+    ) {
+        let mut specs: Vec<fdi_testkit::PoleSpec> =
+            (0..n_pairs).map(|k| fdi_testkit::PoleSpec { omega_n: w[k] * (1.0 + 0.5 * k as f64), zeta: zeta[k] }).collect();
+        if real {
+            specs.push(fdi_testkit::PoleSpec { omega_n: w[3], zeta: 1.0 });
+        }
+        let order = 2 * n_pairs + usize::from(real);
+        let truth = fdi_testkit::kernel(gain, &z[..order - 2], &specs);
+        let omega = test_grid();
+        let data = synth(&truth, 1.0e6, &omega);
+        let mut o = RadiationOptions::default();
+        o.fixed_order = Some(order);
+        let m = identify(&data, 1.0e6, &o).unwrap();
+        let w0 = (omega[0] * omega[omega.len() - 1]).sqrt();
+        let err = super::kernel_error(&m.kernel, &truth, w0);
+        proptest::prop_assert!(err <= 1e-6, "order {order}: coefficient error {err:e}");
+        let ss = m.to_state_space();
+        proptest::prop_assert!(ss.is_stable());
+        let d = max_rel_diff(&ss, &m.kernel, &log_grid(1e-3, 1e3, 200));
+        proptest::prop_assert!(d < 1e-8, "order {order}: realisation error {d:e} ({:?})", ss.realization);
+    }
+}
