@@ -414,18 +414,21 @@ fn run(
                     let mut enforced = cands[idx].clone();
                     let report = ctx.enforce(&mut enforced)?;
                     let ok = report.success
-                        && options.order_rule.accepts(enforced.r2_a, enforced.r2_b, options.r2_threshold);
+                        && options.order_rule.accepts(
+                            enforced.r2_a,
+                            enforced.r2_b,
+                            options.r2_threshold,
+                        );
                     if ok {
                         cands[idx] = enforced;
                         enforced_at = Some((idx, report));
                         chosen = Some((idx, OrderSelection::Threshold));
                     }
                 }
-                PassivityMode::Select | PassivityMode::Enforce => {
-                    if meets && passive {
-                        chosen = Some((idx, OrderSelection::ThresholdPassive));
-                    }
+                PassivityMode::Select | PassivityMode::Enforce if meets && passive => {
+                    chosen = Some((idx, OrderSelection::ThresholdPassive));
                 }
+                PassivityMode::Select | PassivityMode::Enforce => {}
                 _ if meets => chosen = Some((idx, OrderSelection::Threshold)),
                 _ => {}
             }
