@@ -4,7 +4,7 @@
 //! `K(t) = (2/π) ∫₀^∞ B(ω) cos(ωt) dω` is evaluated with `B` piecewise linear between the data
 //! (and between `B(0) = 0`, the deep-water limit, and the first frequency); each segment's
 //! integral against `cos(ωt)` is computed exactly (a Filon-type rule, so long times are not
-//! limited by the grid spacing; 4-point Gauss–Legendre where `Δω·t < 0.1`, which avoids the
+//! limited by the grid spacing; 4-point Gauss–Legendre where `Δω·t < 0.02`, which avoids the
 //! cancellation of the closed form). The truncation at `ω_max` is handled by [`Tail`]:
 //! - [`Tail::Model`] continues the damping by the fitted model's `B̂(ω) = Re K̂(jω)` on a fine
 //!   logarithmic grid up to `ω_far = 100 max(ω_max, |pᵢ|)`, and beyond `ω_far` as below: the
@@ -65,34 +65,51 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
         let pmax =
             k.den.roots().map(|r| r.iter().map(|p| p.norm()).fold(0.0, f64::max)).unwrap_or(0.0);
         let far = 100.0 * wmax.max(pmax);
-        for wl in crate::passivity::log_points(wmax, far, 600).into_iter().skip(1) {
+        for wl in crate::passivity::log_points(wmax, far, 240).into_iter().skip(1) {
             w.push(wl);
             b.push(k.eval_jw(wl).re);
         }
     }
     let (wn, bn) = (w[w.len() - 1], b[b.len() - 1]);
+    let mut sc = vec![(0.0, 0.0); w.len()];
     t.iter()
         .map(|&ti| {
             let ti = ti.abs();
+            // sin and cos at every node once per time; each segment uses its two end points.
+            for (v, &wl) in sc.iter_mut().zip(&w) {
+                *v = (wl * ti).sin_cos();
+            }
             let mut acc = 0.0;
             for s in 0..w.len() - 1 {
-                acc += segment(w[s], w[s + 1], b[s], b[s + 1], ti);
+                acc += segment(w[s], w[s + 1], b[s], b[s + 1], ti, sc[s], sc[s + 1]);
             }
             if !matches!(tail, Tail::Truncate) {
                 // ∫_W^∞ B_N (W/ω)² cos(ωt) dω = B_N W [cos(Wt) − Wt (π/2 − Si(Wt))].
                 let x = wn * ti;
-                acc += bn * wn * (x.cos() - x * (0.5 * PI - sine_integral(x)));
+                acc += bn * wn * (sc[w.len() - 1].1 - x * (0.5 * PI - sine_integral(x)));
             }
             2.0 / PI * acc
         })
         .collect()
 }
 
-/// `∫_a^b f(ω) cos(ωt) dω` for `f` linear from `(a, fa)` to `(b, fb)`.
-fn segment(a: f64, b: f64, fa: f64, fb: f64, t: f64) -> f64 {
+/// `∫_a^b f(ω) cos(ωt) dω` for `f` linear from `(a, fa)` to `(b, fb)`, given
+/// `(sin at, cos at)` and `(sin bt, cos bt)`.
+///
+/// The closed form loses about `ε/(ht)²` relative accuracy to cancellation (`h = b − a`), so
+/// below `ht = 0.02` (a loss of at most ~5e-13) 4-point Gauss–Legendre takes over, whose error
+/// is of order `(ht)⁸` there.
+fn segment(
+    a: f64,
+    b: f64,
+    fa: f64,
+    fb: f64,
+    t: f64,
+    (sa, ca): (f64, f64),
+    (sb, cb): (f64, f64),
+) -> f64 {
     let h = b - a;
-    if h * t < 0.1 {
-        // Gauss–Legendre, 4 points: exact to (ht)⁸ for this smooth integrand.
+    if h * t < 0.02 {
         const X: [f64; 4] = [
             -0.861_136_311_594_052_6,
             -0.339_981_043_584_856_3,
@@ -118,7 +135,7 @@ fn segment(a: f64, b: f64, fa: f64, fb: f64, t: f64) -> f64 {
             * r;
     }
     let m = (fb - fa) / h;
-    (fb * (b * t).sin() - fa * (a * t).sin()) / t + m * ((b * t).cos() - (a * t).cos()) / (t * t)
+    (fb * sb - fa * sa) / t + m * (cb - ca) / (t * t)
 }
 
 /// The sine integral `Si(x) = ∫₀ˣ sin(u)/u du` (series for |x| ≤ 4, continued fraction for E₁(jx) beyond).
