@@ -17,9 +17,46 @@ const SMALL_COLS: usize = 48;
 /// Relative singular-value cut-off of the SVD fallback.
 const SVD_CUTOFF: f64 = 1e-13;
 
+/// A dense matrix stored column by column: entry `(i, j)` is `data[j * rows + i]`.
+#[derive(Debug, Clone)]
+pub(crate) struct ColMajor {
+    pub(crate) rows: usize,
+    pub(crate) cols: usize,
+    pub(crate) data: Vec<f64>,
+}
+
+impl ColMajor {
+    /// The `rows × cols` zero matrix.
+    pub(crate) fn zeros(rows: usize, cols: usize) -> Self {
+        ColMajor { rows, cols, data: vec![0.0; rows * cols] }
+    }
+
+    /// Sets entry `(i, j)`.
+    #[inline]
+    pub(crate) fn set(&mut self, i: usize, j: usize, v: f64) {
+        self.data[j * self.rows + i] = v;
+    }
+
+    fn to_mat(&self) -> Mat<f64> {
+        Mat::<f64>::from_fn(self.rows, self.cols, |i, j| self.data[j * self.rows + i])
+    }
+}
+
 /// Minimiser of `‖A x − b‖₂` for `rows ≥ cols`, or `None` if non-finite values appear.
-pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
+pub(crate) fn solve(a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
     let (rows, cols) = (a.nrows(), a.ncols());
+    let mut m = ColMajor::zeros(rows, cols);
+    for j in 0..cols {
+        for i in 0..rows {
+            m.data[j * rows + i] = a[(i, j)];
+        }
+    }
+    solve_cm(m, b)
+}
+
+/// As [`solve`], for a column-major matrix.
+pub(crate) fn solve_cm(mut a: ColMajor, b: &[f64]) -> Option<Vec<f64>> {
+    let (rows, cols) = (a.rows, a.cols);
     debug_assert!(rows >= cols && b.len() == rows);
     if cols == 0 {
         return Some(Vec::new());
@@ -27,20 +64,20 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
     // Unit-norm columns remove the spread of magnitudes between the powers of ω.
     let mut scale = vec![1.0; cols];
     for (j, s) in scale.iter_mut().enumerate() {
-        let norm = a.col(j).norm_l2();
+        let col = &mut a.data[j * rows..(j + 1) * rows];
+        let norm = col.iter().map(|x| x * x).sum::<f64>().sqrt();
         if norm > 0.0 && norm.is_finite() {
             *s = 1.0 / norm;
-            for i in 0..rows {
-                a[(i, j)] *= *s;
-            }
+            col.iter_mut().for_each(|x| *x *= *s);
         }
     }
     if cols <= SMALL_COLS {
-        if let Some(x) = householder(&a, b, &scale) {
+        if let Some(x) = householder(a.data.clone(), rows, cols, b, &scale) {
             return Some(x);
         }
     } else {
-        let qr = a.qr();
+        let m = a.to_mat();
+        let qr = m.qr();
         let r = qr.thin_R();
         let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
         for j in 0..cols {
@@ -57,7 +94,7 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
             }
         }
     }
-    let svd = a.thin_svd().ok()?;
+    let svd = a.to_mat().thin_svd().ok()?;
     let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
     let smax = s[0];
     if !(smax > 0.0 && smax.is_finite()) {
@@ -82,15 +119,14 @@ pub(crate) fn solve(mut a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {
 
 /// Householder QR least squares of the (already column-scaled) `a`; `None` when `R` is too
 /// ill-conditioned (`max|Rᵢᵢ|/min|Rᵢᵢ| > QR_CONDITION_LIMIT`) or the result is not finite.
-fn householder(a: &Mat<f64>, b: &[f64], scale: &[f64]) -> Option<Vec<f64>> {
-    let (rows, cols) = (a.nrows(), a.ncols());
-    // Column-major copy: column j is w[j * rows..(j + 1) * rows].
-    let mut w = vec![0.0; rows * cols];
-    for j in 0..cols {
-        for i in 0..rows {
-            w[j * rows + i] = a[(i, j)];
-        }
-    }
+fn householder(
+    mut w: Vec<f64>,
+    rows: usize,
+    cols: usize,
+    b: &[f64],
+    scale: &[f64],
+) -> Option<Vec<f64>> {
+    // Column j is w[j * rows..(j + 1) * rows].
     let mut y = b.to_vec();
     let mut diag = vec![0.0; cols];
     for k in 0..cols {

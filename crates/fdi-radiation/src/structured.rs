@@ -214,7 +214,7 @@ impl Problem {
         let mut lambda: f64 = 1e-3;
         let mut steps = 0;
         let mut termination = Termination::MaxIterations;
-        let mut jac = Mat::<f64>::zeros(rows + cols, cols);
+        let mut jac = lstsq::ColMajor::zeros(rows + cols, cols);
         let mut res = vec![0.0; rows + cols];
         for _ in 0..iterations {
             // Model m = ã + P̃/Q̃: ∂m/∂q̃ₖ = −P̃ s̃ᵏ/Q̃², ∂m/∂ã = 1, ∂m/∂p̃ₖ = s̃ᵏ/Q̃.
@@ -229,26 +229,23 @@ impl Problem {
                 let dq = -pv * inv_q * inv_q;
                 for k in 0..n {
                     let v = dq * self.powers[l][k];
-                    jac[(2 * l, k)] = wr * v.re;
-                    jac[(2 * l + 1, k)] = wi * v.im;
+                    jac.set(2 * l, k, wr * v.re);
+                    jac.set(2 * l + 1, k, wi * v.im);
                 }
                 if self.with_constant {
-                    jac[(2 * l, n)] = wr;
-                    jac[(2 * l + 1, n)] = 0.0;
+                    jac.set(2 * l, n, wr);
+                    jac.set(2 * l + 1, n, 0.0);
                 }
                 for k in 0..np {
                     let v = self.powers[l][k] * inv_q;
-                    jac[(2 * l, n + off + k)] = wr * v.re;
-                    jac[(2 * l + 1, n + off + k)] = wi * v.im;
+                    jac.set(2 * l, n + off + k, wr * v.re);
+                    jac.set(2 * l + 1, n + off + k, wi * v.im);
                 }
             }
             let col_norms: Vec<f64> = (0..cols)
                 .map(|j| {
-                    let mut s = 0.0;
-                    for i in 0..rows {
-                        s += jac[(i, j)] * jac[(i, j)];
-                    }
-                    s.sqrt().max(1e-300)
+                    let col = &jac.data[j * (rows + cols)..j * (rows + cols) + rows];
+                    col.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300)
                 })
                 .collect();
             let mut improved = false;
@@ -257,9 +254,9 @@ impl Problem {
             for _ in 0..8 {
                 let mut aug = jac.clone();
                 for (j, cn) in col_norms.iter().enumerate() {
-                    aug[(rows + j, j)] = lambda.sqrt() * cn;
+                    aug.set(rows + j, j, lambda.sqrt() * cn);
                 }
-                let Some(dx) = lstsq::solve(aug, &res) else { break };
+                let Some(dx) = lstsq::solve_cm(aug, &res) else { break };
                 let mut q = cur.q.padded(n + 1);
                 for k in 0..n {
                     q[k] += dx[k];
