@@ -150,8 +150,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         {
             // Safeguard: the plain SK step did not lower the output error (SK is not a descent
             // method and can drift under noise). Try shorter steps along the change of the
-            // denominator; if none helps, go on with the plain step, and stop after five
-            // iterations without progress.
+            // denominator; if none helps, go on with the plain step.
             let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
             for alpha in [0.5, 0.25, 0.125] {
                 let qa: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + alpha * (b - a)).collect();
@@ -166,14 +165,21 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         if best.as_ref().is_none_or(|b| adm.cost < b.cost) {
             best = Some(adm);
         }
-        let improved = lowest.as_ref().is_none_or(|l| floor(&cand, l));
+        // Progress means a decrease of the output error by more than 1e-8 relative; three
+        // iterations without progress end the run (the toolbox always runs 20).
+        let improved = lowest.as_ref().is_none_or(|l| cand.cost < l.cost * (1.0 - 1e-8));
+        let lower = lowest.as_ref().is_none_or(|l| cand.cost < l.cost);
+        let stationary =
+            lowest.as_ref().is_some_and(|l| (cand.cost - l.cost).abs() <= 1e-6 * l.cost);
         history.push(cand.cost.sqrt());
         let change = cur.as_ref().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
         for (d, s) in weights.iter_mut().zip(&ctx.s) {
             *d = cand.q.eval_complex(*s);
         }
-        if improved {
+        if lower {
             lowest = Some(cand.clone());
+        }
+        if improved {
             misses = 0;
         } else {
             misses += 1;
@@ -186,8 +192,8 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
             termination = Termination::Converged;
             break;
         }
-        if misses >= 5 {
-            termination = Termination::Stalled;
+        if misses >= 3 {
+            termination = if stationary { Termination::Converged } else { Termination::Stalled };
             break;
         }
         if it == sk_iterations && options.method != Method::Levy {
