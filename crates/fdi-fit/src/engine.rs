@@ -161,9 +161,14 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
                 }
             }
         }
-        let adm = admissible(&cand)?;
-        if best.as_ref().is_none_or(|b| adm.cost < b.cost) {
-            best = Some(adm);
+        // Reflection (roots, then a numerator refit) is only worth computing for an iterate that
+        // beats the best admissible one before reflection: reflecting can only move a model
+        // away from the unconstrained optimum its numerator was fitted for.
+        if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
+            let adm = admissible(&cand)?;
+            if best.as_ref().is_none_or(|b| adm.cost < b.cost) {
+                best = Some(adm);
+            }
         }
         // Progress means a decrease of the output error by more than 1e-8 relative; three
         // iterations without progress end the run (the toolbox always runs 20).
