@@ -678,11 +678,19 @@ fn report_data(
         let grid = log_grid(lo / 10.0, hi * 10.0, 400);
         let rec = m.reconstruct(&grid);
         let t = fdi_radiation::time::default_time_grid(m);
-        let cd =
-            data.coupling(c.i, c.k).in_range(lo, hi).unwrap_or_else(|_| data.coupling(c.i, c.k));
-        let cd = cd.without_indices(&[]).unwrap_or(cd);
-        let imp =
-            fdi_radiation::time::compare_impulse(&cd, m, &t, fdi_radiation::time::Tail::default());
+        // K(t) from the damping samples the fit used (range and dropped points applied).
+        let cd = fdi_radiation::RadiationData::new(
+            omega.clone(),
+            kept.iter().map(|&f| a[f]).collect(),
+            kept.iter().map(|&f| b[f]).collect(),
+        )
+        .unwrap_or_else(|_| data.coupling(c.i, c.k));
+        let imp = fdi_radiation::time::compare_impulse(
+            &cd,
+            m,
+            &t,
+            fdi_radiation::time::Tail::Model(&m.kernel),
+        );
         couplings.push(CouplingReport {
             i: c.i + 1,
             k: c.k + 1,
