@@ -215,7 +215,7 @@ pub(crate) struct DemoArgs {
 /// `fdi fresp ...`
 #[derive(Debug, Subcommand)]
 pub(crate) enum FrespCommand {
-    /// Fit H(s) = P(s)/Q(s) (Q monic) to samples in a CSV file with columns omega,re,im[,weight].
+    /// Fit H(s) = P(s)/Q(s) (Q monic) to samples in a CSV file with columns `omega,re,im` and optional `weight`.
     Fit(FrespFitArgs),
 }
 

@@ -142,7 +142,7 @@ impl Summary {
     }
 }
 
-/// Parses `omega,re,im[,weight]` CSV with a header naming the columns (any order, any case).
+/// Parses `omega,re,im` (optional `weight`) CSV with a header naming the columns (any order, any case).
 /// Errors are `line: message` strings (the caller prefixes the path).
 fn parse_csv(text: &str) -> anyhow::Result<Samples> {
     let mut lines =
