@@ -30,7 +30,11 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
 
     let levy_start = vec![Complex64::new(1.0, 0.0); ctx.len()];
     let mut run = sk_run(&ctx, options, &levy_start)?;
-    if options.method != Method::Levy && n >= 2 && run.best.cost.sqrt() > 1e-12 {
+    if options.second_start
+        && options.method != Method::Levy
+        && n >= 2
+        && run.best.cost.sqrt() > 1e-12
+    {
         // A second start, from n lightly damped poles spread log-uniformly over the band (the
         // starting poles of vector fitting): Levy's start can sit in the basin of a spurious
         // resonance that SK then cannot leave. Keep the run with the lower output error.

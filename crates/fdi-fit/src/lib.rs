@@ -114,12 +114,16 @@ pub struct FitOptions {
     pub rel_tolerance: f64,
     /// Require `num_degree < den_degree` (default false).
     pub strictly_proper: bool,
+    /// Also run SK from poles spread log-uniformly over the band and keep the better of the two
+    /// runs (default true). Doubles the cost; callers that refine the result anyway or scan
+    /// orders can turn it off.
+    pub second_start: bool,
 }
 
 impl FitOptions {
     /// Options for numerator degree `num_degree` and denominator degree `den_degree`, with the
     /// defaults: Sanathanan–Koerner, 20 iterations, relative tolerance 1e-10, stability enforced,
-    /// no prescribed zero at the origin, properness not required.
+    /// no prescribed zero at the origin, properness not required, a second SK start.
     pub fn new(num_degree: usize, den_degree: usize) -> Self {
         FitOptions {
             num_degree,
@@ -131,6 +135,7 @@ impl FitOptions {
             refine_iterations: 50,
             rel_tolerance: 1e-10,
             strictly_proper: false,
+            second_start: true,
         }
     }
 
