@@ -280,7 +280,12 @@ pub(crate) fn execute(
     )?;
     let options = matrix_options(&config, &jobs, n, estimate, outputs.single_thread)?;
     let started = Instant::now();
-    let matrix = fdi_radiation::identify_matrix(&data, &options)?;
+    let progress = spinner(jobs.len());
+    let matrix = fdi_radiation::identify_matrix(&data, &options);
+    if let Some(p) = progress {
+        p.finish_and_clear();
+    }
+    let matrix = matrix?;
     let seconds = started.elapsed().as_secs_f64();
     if !matrix.failures.is_empty() {
         let list: Vec<String> = matrix
@@ -323,6 +328,19 @@ pub(crate) fn execute(
         output::stdout(&table(&model, &jobs, db, seconds, &notes))?;
     }
     Ok(Executed { model, seconds })
+}
+
+/// A spinner on stderr while the couplings are identified, only when stderr is a terminal (a
+/// whole vessel with wild points left in takes a noticeable fraction of a second).
+fn spinner(n_couplings: usize) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let p = indicatif::ProgressBar::new_spinner();
+    p.set_message(format!("identifying {n_couplings} couplings"));
+    p.enable_steady_tick(std::time::Duration::from_millis(80));
+    Some(p)
 }
 
 /// Parses `all`, `diag` or `3-3,5-3` into 0-based couplings, checking each has data.
