@@ -41,7 +41,7 @@
 
 mod data;
 mod engine;
-mod lstsq;
+pub mod lstsq;
 
 pub use data::{DataError, FrequencyResponse};
 pub use engine::{fit, fit_numerator, rel_rms_error};

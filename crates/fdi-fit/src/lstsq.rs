@@ -1,4 +1,5 @@
-//! Dense real least squares for the small tall problems of rational fitting (a few hundred rows,
+//! Dense real least squares for the small tall problems of rational fitting (public, because
+//! fdi-radiation's structured refinement solves the same kind of problems) (a few hundred rows,
 //! at most a few dozen columns): column equilibration, Householder QR, and faer's SVD as the
 //! fallback when the equilibrated matrix is numerically rank deficient.
 //!
@@ -14,14 +15,14 @@ use faer::Mat;
 
 /// Condition estimate beyond which the QR solution is replaced by the minimum-norm truncated-SVD
 /// solution: past it, the system is rank deficient to working precision.
-const QR_CONDITION_LIMIT: f64 = 1e13;
+pub const QR_CONDITION_LIMIT: f64 = 1e13;
 
 /// Relative singular-value cut-off of the SVD fallback.
-const SVD_CUTOFF: f64 = 1e-13;
+pub const SVD_CUTOFF: f64 = 1e-13;
 
 /// A dense column-major matrix being assembled for a least-squares solve.
 #[derive(Debug, Clone)]
-pub(crate) struct Dense {
+pub struct Dense {
     rows: usize,
     cols: usize,
     data: Vec<f64>,
@@ -29,23 +30,23 @@ pub(crate) struct Dense {
 
 impl Dense {
     /// A `rows × cols` matrix of zeros.
-    pub(crate) fn zeros(rows: usize, cols: usize) -> Self {
+    pub fn zeros(rows: usize, cols: usize) -> Self {
         Dense { rows, cols, data: vec![0.0; rows * cols] }
     }
 
     /// Sets entry `(i, j)`.
     #[inline]
-    pub(crate) fn set(&mut self, i: usize, j: usize, v: f64) {
+    pub fn set(&mut self, i: usize, j: usize, v: f64) {
         self.data[j * self.rows + i] = v;
     }
 
     /// Column `j`.
-    fn col(&self, j: usize) -> &[f64] {
+    pub fn col(&self, j: usize) -> &[f64] {
         &self.data[j * self.rows..(j + 1) * self.rows]
     }
 
     /// Euclidean norm of column `j`.
-    pub(crate) fn col_norm(&self, j: usize) -> f64 {
+    pub fn col_norm(&self, j: usize) -> f64 {
         let c = self.col(j);
         dot(c, c).sqrt()
     }
@@ -53,13 +54,13 @@ impl Dense {
 
 /// Result of one least-squares solve.
 #[derive(Debug, Clone)]
-pub(crate) struct Solution {
+pub struct Solution {
     /// Minimiser of `‖A x - b‖`.
-    pub(crate) x: Vec<f64>,
+    pub x: Vec<f64>,
     /// Condition-number estimate of the column-equilibrated matrix.
-    pub(crate) condition: f64,
+    pub condition: f64,
     /// Numerical rank (`cols` unless the SVD fallback truncated).
-    pub(crate) rank: usize,
+    pub rank: usize,
 }
 
 /// Solves `min ‖A x - b‖₂` for a tall matrix (rows ≥ cols).
@@ -69,7 +70,7 @@ pub(crate) struct Solution {
 /// estimate is `max|Rᵢᵢ| / min|Rᵢᵢ|`; above [`QR_CONDITION_LIMIT`] the exact condition comes from
 /// faer's SVD and the solution is the minimum-norm one over the singular values above
 /// [`SVD_CUTOFF`] times the largest. Returns `None` if non-finite values appear.
-pub(crate) fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
+pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
     let (rows, cols) = (a.rows, a.cols);
     debug_assert!(rows >= cols && b.len() == rows);
     let mut a = a;

@@ -244,7 +244,7 @@ impl Problem {
             }
             let col_norms: Vec<f64> = (0..cols)
                 .map(|j| {
-                    let col = &jac.data[j * (rows + cols)..j * (rows + cols) + rows];
+                    let col = &jac.col(j)[..rows];
                     col.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300)
                 })
                 .collect();
