@@ -73,7 +73,13 @@ fn identify_demo(estimate: bool) -> String {
             // must land near it.
             let truth = db.a_inf.as_ref().expect("demo has A_inf").get(i, k);
             let rel = (model.a_inf - truth).abs() / truth.abs();
-            assert!(rel < 0.05, "{}-{}: A_inf estimated {} vs {truth} ({rel:.3})", i + 1, k + 1, model.a_inf);
+            assert!(
+                rel < 0.05,
+                "{}-{}: A_inf estimated {} vs {truth} ({rel:.3})",
+                i + 1,
+                k + 1,
+                model.a_inf
+            );
         }
         assert!(model.r2_a >= 0.99 && model.r2_b >= 0.99, "{}", summary(i, k, &model));
         out.push_str(&summary(i, k, &model));
