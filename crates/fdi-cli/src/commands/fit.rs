@@ -758,12 +758,22 @@ fn report_data(
     let mut options_summary: Vec<(String, String)> = Vec::new();
     if let serde_json::Value::Object(map) = &model.options {
         for (key, value) in map {
-            if key == "drop" {
+            if key == "drop" || key == "auto_clean" {
                 continue;
             }
             options_summary.push((key.clone(), value.to_string()));
         }
     }
+    let cleaned =
+        jobs.iter().flat_map(|j| &j.dropped).filter(|d| d.1.starts_with("auto-clean")).count();
+    options_summary.push((
+        "auto_clean".into(),
+        if cleaned > 0 {
+            format!("{cleaned} wild points removed (recorded as explicit drops)")
+        } else {
+            "off".into()
+        },
+    ));
     options_summary.push(("dropped samples".into(), config.drop.len().to_string()));
     Ok(ReportData {
         title: format!("fdi radiation models of {}", model.source.file),
