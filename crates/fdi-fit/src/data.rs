@@ -59,6 +59,30 @@ pub enum DataError {
     },
 }
 
+/// Checks a frequency grid (rad/s): every value finite and positive, strictly increasing.
+///
+/// # Errors
+///
+/// [`DataError::Empty`], [`DataError::NonFinite`], [`DataError::NotPositive`] or
+/// [`DataError::NotIncreasing`] naming the first offending index.
+pub fn check_frequencies(omega: &[f64]) -> Result<(), DataError> {
+    if omega.is_empty() {
+        return Err(DataError::Empty);
+    }
+    for (index, &w) in omega.iter().enumerate() {
+        if !w.is_finite() {
+            return Err(DataError::NonFinite { what: "frequency", index, value: w });
+        }
+        if w <= 0.0 {
+            return Err(DataError::NotPositive { index, value: w });
+        }
+        if index > 0 && w <= omega[index - 1] {
+            return Err(DataError::NotIncreasing { index, value: w, previous: omega[index - 1] });
+        }
+    }
+    Ok(())
+}
+
 /// Samples `H(jωₗ)` of a frequency response at strictly increasing positive frequencies (rad/s),
 /// with non-negative weights (all 1 unless set).
 #[derive(Debug, Clone, PartialEq)]
@@ -86,21 +110,7 @@ impl FrequencyResponse {
                 expected: omega.len(),
             });
         }
-        for (index, &w) in omega.iter().enumerate() {
-            if !w.is_finite() {
-                return Err(DataError::NonFinite { what: "frequency", index, value: w });
-            }
-            if w <= 0.0 {
-                return Err(DataError::NotPositive { index, value: w });
-            }
-            if index > 0 && w <= omega[index - 1] {
-                return Err(DataError::NotIncreasing {
-                    index,
-                    value: w,
-                    previous: omega[index - 1],
-                });
-            }
-        }
+        check_frequencies(&omega)?;
         for (index, h) in response.iter().enumerate() {
             if !h.re.is_finite() || !h.im.is_finite() {
                 let value = if h.re.is_finite() { h.im } else { h.re };

@@ -43,7 +43,7 @@ mod data;
 mod engine;
 pub mod lstsq;
 
-pub use data::{DataError, FrequencyResponse};
+pub use data::{DataError, FrequencyResponse, check_frequencies};
 pub use engine::{fit, fit_numerator, rel_rms_error};
 pub use fdi_poly::{Complex64, PolyError, Polynomial, RationalFunction};
 

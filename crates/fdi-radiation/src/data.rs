@@ -56,21 +56,19 @@ impl RadiationData {
                 expected: n,
             });
         }
-        for (index, &w) in omega.iter().enumerate() {
-            if !w.is_finite() {
-                return Err(DataError::NonFinite { what: "frequency", index, value: w });
+        // The grid rules are fdi-fit's (finite, positive, strictly increasing).
+        fdi_fit::check_frequencies(&omega).map_err(|e| match e {
+            fdi_fit::DataError::NonFinite { what, index, value } => {
+                DataError::NonFinite { what, index, value }
             }
-            if w <= 0.0 {
-                return Err(DataError::NotPositive { index, value: w });
+            fdi_fit::DataError::NotPositive { index, value } => {
+                DataError::NotPositive { index, value }
             }
-            if index > 0 && w <= omega[index - 1] {
-                return Err(DataError::NotIncreasing {
-                    index,
-                    value: w,
-                    previous: omega[index - 1],
-                });
+            fdi_fit::DataError::NotIncreasing { index, value, previous } => {
+                DataError::NotIncreasing { index, value, previous }
             }
-        }
+            _ => DataError::Empty,
+        })?;
         for (what, v) in [("added mass", &added_mass), ("damping", &damping)] {
             if let Some(index) = v.iter().position(|x| !x.is_finite()) {
                 return Err(DataError::NonFinite { what, index, value: v[index] });
