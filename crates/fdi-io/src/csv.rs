@@ -179,14 +179,7 @@ pub fn parse(text: &str, options: &CsvOptions) -> Result<HydroDatabase, ReadErro
         } else {
             text::number(b_field, line_no, "damping")?
         };
-        let b = if limit {
-            if b != 0.0 && limit_damping.is_none() {
-                limit_damping = Some(line_no);
-            }
-            0.0
-        } else {
-            b
-        };
+        let b = table::row_damping(b, limit, line_no, &mut limit_damping);
         if let Some(dup) = table.insert(freq, i - 1, k - 1, line_no, a, b) {
             let what = format!("row omega {} i {i} k {k}", fields[0]);
             table::duplicate(dup, line_no, &what, a, (!limit).then_some(b), &mut tally)?;
@@ -327,20 +320,7 @@ impl Directives {
         let Some((key, value)) = comment.split_once('=') else { return Ok(()) };
         let key = key.trim().to_ascii_lowercase();
         let value = value.trim();
-        let positive = |what: &str| -> Result<f64, ReadError> {
-            let v = text::number(value, line, what)?;
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                Err(ReadError::at(
-                    line,
-                    ReadErrorKind::Invalid {
-                        what: what.into(),
-                        detail: format!("{} (must be positive)", text::show(v)),
-                    },
-                ))
-            }
-        };
+        let positive = |what: &str| text::positive_number(value, line, what);
         let list = || value.split(',').map(|s| s.trim().to_string()).collect::<Vec<_>>();
         match key.as_str() {
             "rho" => self.rho = Some(positive("rho")?),

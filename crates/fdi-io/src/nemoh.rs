@@ -135,12 +135,13 @@ pub fn parse_cal(text: &str) -> Result<CalInfo, ReadError> {
         };
         let key = comment.split_whitespace().next().unwrap_or("");
         if key == "RHO" && info.rho.is_none() {
-            info.rho = Some(positive(first()?, line_no, "RHO")?);
+            info.rho = Some(text::positive(first()?, line_no, "RHO")?);
         } else if key == "G" && info.g.is_none() {
-            info.g = Some(positive(first()?, line_no, "G")?);
+            info.g = Some(text::positive(first()?, line_no, "G")?);
         } else if key == "DEPTH" && info.depth.is_none() {
             let d = first()?;
-            info.depth = Some(if d == 0.0 { None } else { Some(positive(d, line_no, "DEPTH")?) });
+            info.depth =
+                Some(if d == 0.0 { None } else { Some(text::positive(d, line_no, "DEPTH")?) });
         } else if comment.contains("NUMBER OF WAVE FREQUENCIES") && info.version.is_none() {
             let n = numbers.by_ref().take_while(|t| text::parse_f64(t).is_some()).count();
             info.version = match n {
@@ -155,20 +156,6 @@ pub fn parse_cal(text: &str) -> Result<CalInfo, ReadError> {
 
 fn comment_name(comment: &str) -> String {
     comment.split_whitespace().next().unwrap_or("value").to_string()
-}
-
-fn positive(v: f64, line: usize, what: &str) -> Result<f64, ReadError> {
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(ReadError::at(
-            line,
-            ReadErrorKind::Invalid {
-                what: what.into(),
-                detail: format!("{} (must be positive)", text::show(v)),
-            },
-        ))
-    }
 }
 
 /// A Tecplot ASCII file of POINT zones.

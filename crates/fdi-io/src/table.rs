@@ -193,6 +193,19 @@ impl LongTable {
 }
 
 /// Reports a repeated row: identical values are counted for a `duplicate-row` warning, different
+/// The damping to store for a row: at the limits ω = 0 and ω = ∞ it is zero by definition, so a
+/// nonzero value there is dropped and the first line that carried one is remembered in `first`
+/// (for a warning).
+pub(crate) fn row_damping(b: f64, limit: bool, line: usize, first: &mut Option<usize>) -> f64 {
+    if !limit {
+        return b;
+    }
+    if b != 0.0 && first.is_none() {
+        *first = Some(line);
+    }
+    0.0
+}
+
 /// values are an error at `line` describing the row with `what`.
 pub(crate) fn duplicate(
     dup: Duplicate,

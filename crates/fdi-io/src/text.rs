@@ -77,6 +77,26 @@ pub(crate) fn number(token: &str, line: usize, what: &str) -> Result<f64, ReadEr
     }
 }
 
+/// `v` if it is positive, else an `Invalid` error at `line` naming `what`.
+pub(crate) fn positive(v: f64, line: usize, what: &str) -> Result<f64, ReadError> {
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(ReadError::at(
+            line,
+            ReadErrorKind::Invalid {
+                what: what.into(),
+                detail: format!("{} (must be positive)", show(v)),
+            },
+        ))
+    }
+}
+
+/// A positive number parsed from `token` (see [`number`] and [`positive`]).
+pub(crate) fn positive_number(token: &str, line: usize, what: &str) -> Result<f64, ReadError> {
+    positive(number(token, line, what)?, line, what)
+}
+
 /// Parses a 1-based DOF index in `1..=MAX_DOFS` at `line`.
 pub(crate) fn dof_index(token: &str, line: usize, what: &str) -> Result<usize, ReadError> {
     let value: usize = token.parse().map_err(|_| {

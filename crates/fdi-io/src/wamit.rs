@@ -163,12 +163,12 @@ pub fn parse_out(text: &str) -> Result<OutInfo, ReadError> {
         if info.ulen.is_none()
             && let Some(v) = value_after(line, "Length scale:")
         {
-            info.ulen = Some(positive(v, line_no, "length scale")?);
+            info.ulen = Some(text::positive_number(v, line_no, "length scale")?);
         }
         if info.g.is_none()
             && let Some(v) = value_after(line, "Gravity:")
         {
-            info.g = Some(positive(v, line_no, "gravity")?);
+            info.g = Some(text::positive_number(v, line_no, "gravity")?);
         }
         if info.depth.is_none()
             && let Some(v) = value_after(line, "Water depth:")
@@ -176,7 +176,7 @@ pub fn parse_out(text: &str) -> Result<OutInfo, ReadError> {
             info.depth = Some(if v.eq_ignore_ascii_case("infinite") {
                 None
             } else {
-                Some(positive(v, line_no, "water depth")?)
+                Some(text::positive_number(v, line_no, "water depth")?)
             });
         }
         if !in_results && line.trim_start().starts_with("XBODY =") {
@@ -243,21 +243,6 @@ fn sibling(path: &Path, ext: &str) -> Option<PathBuf> {
 fn value_after<'a>(line: &'a str, label: &str) -> Option<&'a str> {
     let pos = line.find(label)?;
     line[pos + label.len()..].split_whitespace().next()
-}
-
-fn positive(token: &str, line: usize, what: &str) -> Result<f64, ReadError> {
-    let v = text::number(token, line, what)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(ReadError::at(
-            line,
-            ReadErrorKind::Invalid {
-                what: what.into(),
-                detail: format!("{} (must be positive)", text::show(v)),
-            },
-        ))
-    }
 }
 
 /// Settings with where each came from, before the rows are read.
@@ -450,14 +435,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         let j = text::dof_index(tokens[2], line_no, "J")?;
         let a = text::number(tokens[3], line_no, "A")?;
         let b = if n == 5 { text::number(tokens[4], line_no, "B")? } else { 0.0 };
-        let b = if limit {
-            if b != 0.0 && limit_damping.is_none() {
-                limit_damping = Some(line_no);
-            }
-            0.0
-        } else {
-            b
-        };
+        let b = table::row_damping(b, limit, line_no, &mut limit_damping);
         if let Some(dup) = table.insert(freq, i - 1, j - 1, line_no, a, b) {
             let what = format!("row PER {} I {i} J {j}", text::show(per));
             table::duplicate(dup, line_no, &what, a, (!limit).then_some(b), &mut tally)?;
