@@ -28,12 +28,21 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
     let ctx = Ctx::new(data, options.num_degree.max(options.den_degree));
     let n = options.den_degree;
 
-    let levy_start = vec![Complex64::new(1.0, 0.0); ctx.len()];
-    let mut run = sk_run(&ctx, options, &levy_start)?;
+    let start = match &options.initial_poles {
+        Some(poles) if options.method != Method::Levy => ctx.pole_weights(poles),
+        _ => Vec::new(),
+    };
+    // Levy's start unless given poles that leave the weights finite and nonzero on the samples.
+    let start = if !start.is_empty() && start.iter().all(|d| d.norm_sqr() > 0.0 && d.is_finite()) {
+        start
+    } else {
+        vec![Complex64::new(1.0, 0.0); ctx.len()]
+    };
+    let mut run = sk_run(&ctx, options, &start)?;
     if options.second_start
         && options.method != Method::Levy
         && n >= 2
-        && run.best.cost.sqrt() > 1e-12
+        && run.best.cost.sqrt() > options.second_start_above.unwrap_or(0.0).max(1e-12)
     {
         // A second start, from n lightly damped poles spread log-uniformly over the band (the
         // starting poles of vector fitting): Levy's start can sit in the basin of a spurious
@@ -131,10 +140,10 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
     let floor =
         |c: &Candidate, b: &Candidate| c.cost <= b.cost * (1.0 + 1e-9) || c.cost.sqrt() <= 1e-13;
     // `cur` drives the SK weights, `lowest` is the lowest output error on the trajectory, and
-    // `best` the lowest admissible one.
+    // `trajectory` holds every iterate, from which the best admissible one is picked at the end.
     let mut cur: Option<Candidate> = None;
     let mut lowest: Option<Candidate> = None;
-    let mut best: Option<Candidate> = None;
+    let mut trajectory: Vec<Candidate> = Vec::new();
     let mut misses = 0;
     for it in 1..=sk_iterations {
         let sol =
@@ -145,10 +154,12 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         // Each iterate is judged by its true output error with the output-error-optimal
         // numerator for its denominator: SK's own numerator carries the linearisation's bias,
         // and judging by it lets the iteration wander off under noise.
-        let mut cand = match ctx.numerator_for(&sol.q, m, z) {
-            Some(p) => ctx.candidate(sol.q.clone(), p),
-            None => ctx.candidate(sol.q.clone(), sol.p),
+        let qv = ctx.q_values(&sol.q);
+        let mut cand = match ctx.numerator_with(&qv, m, z) {
+            Some(p) => ctx.candidate_with(sol.q.clone(), &qv, p),
+            None => ctx.candidate_with(sol.q.clone(), &qv, sol.p),
         };
+        let mut cand_qv = Some(qv);
         if let (Some(prev), Some(low)) = (&cur, &lowest)
             && !floor(&cand, low)
         {
@@ -161,19 +172,12 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
                 let c = judge(Polynomial::new(qa))?;
                 if c.cost < low.cost {
                     cand = c;
+                    cand_qv = None;
                     break;
                 }
             }
         }
-        // Reflection (roots, then a numerator refit) is only worth computing for an iterate that
-        // beats the best admissible one before reflection: reflecting can only move a model
-        // away from the unconstrained optimum its numerator was fitted for.
-        if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
-            let adm = admissible(&cand)?;
-            if best.as_ref().is_none_or(|b| adm.cost < b.cost) {
-                best = Some(adm);
-            }
-        }
+        trajectory.push(cand.clone());
         // Progress means a decrease of the output error by more than 1e-8 relative; three
         // iterations without progress end the run (the toolbox always runs 20).
         let improved = lowest.as_ref().is_none_or(|l| cand.cost < l.cost * (1.0 - 1e-8));
@@ -182,9 +186,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
             lowest.as_ref().is_some_and(|l| (cand.cost - l.cost).abs() <= 1e-6 * l.cost);
         history.push(cand.cost.sqrt());
         let change = cur.as_ref().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
-        for (d, s) in weights.iter_mut().zip(&ctx.s) {
-            *d = cand.q.eval_complex(*s);
-        }
+        weights = cand_qv.unwrap_or_else(|| ctx.q_values(&cand.q));
         if lower {
             lowest = Some(cand.clone());
         }
@@ -212,6 +214,31 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
             // The denominator vanished on the axis (a pole exactly on a sample).
             termination = Termination::Stalled;
             break;
+        }
+    }
+    // The best admissible iterate. Reflection (roots, then a numerator refit) is only worth
+    // computing for an iterate whose own error beats the best admissible one found so far:
+    // reflecting moves a model away from the unconstrained optimum its numerator was fitted
+    // for. Taking iterates in order of increasing error, the search ends at the first one that
+    // cannot win. At most `MAX_REFLECTIONS` unstable iterates are reflected: the iterates of a
+    // converging run are near copies of each other, and so are their reflections; past that
+    // only stable iterates (a Routh test each) are considered.
+    const MAX_REFLECTIONS: usize = 2;
+    trajectory.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+    let mut best: Option<Candidate> = None;
+    let mut reflections = 0;
+    for c in &trajectory {
+        if best.as_ref().is_some_and(|b| c.cost >= b.cost) {
+            break;
+        }
+        let stable = options.stability == Stability::Ignore || c.q.is_hurwitz();
+        if !stable && reflections >= MAX_REFLECTIONS {
+            continue;
+        }
+        reflections += usize::from(!stable);
+        let adm = admissible(c)?;
+        if best.as_ref().is_none_or(|b| adm.cost < b.cost) {
+            best = Some(adm);
         }
     }
     let best = best.ok_or(FitError::Breakdown { iteration: 1 })?;
@@ -357,6 +384,19 @@ impl Ctx {
         self.s.len()
     }
 
+    /// `Q₀(s̃ₗ) = ∏ (s̃ₗ − pᵢ/ω₀)` for poles `pᵢ` in rad/s; non-finite poles are skipped.
+    fn pole_weights(&self, poles: &[Complex64]) -> Vec<Complex64> {
+        self.s
+            .iter()
+            .map(|&s| {
+                poles
+                    .iter()
+                    .filter(|p| p.is_finite())
+                    .fold(Complex64::new(1.0, 0.0), |acc, &p| acc * (s - p / self.w0))
+            })
+            .collect()
+    }
+
     /// One linearised solve: minimise `Σ |wₗ/dₗ|² |Q̃(s̃ₗ) H̃ₗ - P̃(s̃ₗ)|²` with `Q̃` monic.
     /// With `dₗ = 1` this is Levy's problem; with `dₗ = |Q̃₋₁(s̃ₗ)|` it is one SK iteration.
     fn linear_step(
@@ -474,14 +514,24 @@ impl Ctx {
         })
     }
 
+    /// `Q̃(s̃ₗ)` at every sample.
+    fn q_values(&self, q: &Polynomial) -> Vec<Complex64> {
+        self.s.iter().map(|&s| q.eval_complex(s)).collect()
+    }
+
     /// Output-error least-squares numerator for a fixed scaled denominator.
     fn numerator_for(&self, q: &Polynomial, m: usize, z: usize) -> Option<Polynomial> {
+        self.numerator_with(&self.q_values(q), m, z)
+    }
+
+    /// As [`Ctx::numerator_for`], given the denominator's values `qv` at the samples.
+    fn numerator_with(&self, qv: &[Complex64], m: usize, z: usize) -> Option<Polynomial> {
         let np = m + 1 - z;
         let rows = 2 * self.len();
         let mut a = lstsq::Dense::zeros(rows, np);
         let mut b = vec![0.0; rows];
         for l in 0..self.len() {
-            let inv_q = Complex64::new(self.sqrt_w[l], 0.0) / q.eval_complex(self.s[l]);
+            let inv_q = Complex64::new(self.sqrt_w[l], 0.0) / qv[l];
             for k in 0..np {
                 let v = self.powers[l][k + z] * inv_q;
                 a.set(2 * l, k, v.re);
@@ -502,11 +552,22 @@ impl Ctx {
         Candidate { q, p, cost, reflected: 0 }
     }
 
+    /// As [`Ctx::candidate`], given the denominator's values `qv` at the samples.
+    fn candidate_with(&self, q: Polynomial, qv: &[Complex64], p: Polynomial) -> Candidate {
+        let cost = self.cost_with(qv, &p);
+        Candidate { q, p, cost, reflected: 0 }
+    }
+
     /// `Σ wₗ |H̃ₗ - P̃/Q̃|² / Σ wₗ |H̃ₗ|²` (infinite if the model is not finite on the samples).
     fn cost(&self, q: &Polynomial, p: &Polynomial) -> f64 {
+        self.cost_with(&self.q_values(q), p)
+    }
+
+    /// As [`Ctx::cost`], given the denominator's values `qv` at the samples.
+    fn cost_with(&self, qv: &[Complex64], p: &Polynomial) -> f64 {
         let mut acc = 0.0;
         for l in 0..self.len() {
-            let e = self.h[l] - p.eval_complex(self.s[l]) / q.eval_complex(self.s[l]);
+            let e = self.h[l] - p.eval_complex(self.s[l]) / qv[l];
             acc += self.sqrt_w[l] * self.sqrt_w[l] * e.norm_sqr();
         }
         let c = acc / self.norm;

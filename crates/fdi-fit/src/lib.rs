@@ -118,6 +118,18 @@ pub struct FitOptions {
     /// runs (default true). Doubles the cost; callers that refine the result anyway or scan
     /// orders can turn it off.
     pub second_start: bool,
+    /// Run the second start only when the first run's relative RMS error is above this value
+    /// (default `None`: always). A caller fitting nested models of increasing order passes the
+    /// error reached at the previous order: an order-`n` model contains every order-`n − 1`
+    /// model, so a first run that does not beat it sits in a poor basin, and one that does has
+    /// found the improvement the extra pole pair offers.
+    pub second_start_above: Option<f64>,
+    /// Poles (in rad/s) to start Sanathanan–Koerner from, in place of Levy's unweighted first
+    /// step (default `None`). The first iteration is then weighted by `1/|Q₀(jω)|` with
+    /// `Q₀(s) = ∏ (s − pᵢ)`. A fit of order `n` started from the poles of a good fit of order
+    /// `n − 1` plus one more typically converges in a few iterations. Ignored by
+    /// [`Method::Levy`].
+    pub initial_poles: Option<Vec<Complex64>>,
 }
 
 impl FitOptions {
@@ -136,6 +148,8 @@ impl FitOptions {
             rel_tolerance: 1e-10,
             strictly_proper: false,
             second_start: true,
+            second_start_above: None,
+            initial_poles: None,
         }
     }
 

@@ -70,24 +70,21 @@ pub struct Solution {
 /// estimate is `max|Rᵢᵢ| / min|Rᵢᵢ|`; above [`QR_CONDITION_LIMIT`] the exact condition comes from
 /// faer's SVD and the solution is the minimum-norm one over the singular values above
 /// [`SVD_CUTOFF`] times the largest. Returns `None` if non-finite values appear.
+///
+/// The SVD is that of the triangular factor `R` (`cols × cols`), not of `A`: with `A = Q R`,
+/// `A` and `R` have the same singular values and right singular vectors, and the least-squares
+/// problem reduces to `R x ≈ (Qᵀ b)₁..cols`. Householder QR is backward stable, so this loses
+/// nothing against an SVD of `A`, and it is much cheaper.
 pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
     let (rows, cols) = (a.rows, a.cols);
     debug_assert!(rows >= cols && b.len() == rows);
     let mut a = a;
-    let mut scale = vec![1.0; cols];
-    for (j, s) in scale.iter_mut().enumerate() {
-        let norm = a.col_norm(j);
-        if norm > 0.0 && norm.is_finite() {
-            *s = 1.0 / norm;
-            for v in &mut a.data[j * rows..(j + 1) * rows] {
-                *v *= *s;
-            }
-        }
-    }
-    let original = a.clone();
     let mut rhs = b.to_vec();
+    let mut scale = vec![1.0; cols];
     let mut diag = vec![0.0; cols];
-    householder_qr(&mut a, &mut rhs, &mut diag);
+    // The kernel runs with the widest SIMD instruction set the processor has (AVX2 on most
+    // x86-64), chosen at run time; the arithmetic, and so the result, is the same on every path.
+    pulp::Arch::new().dispatch(Qr { a: &mut a, rhs: &mut rhs, scale: &mut scale, diag: &mut diag });
     let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
     for d in &diag {
         dmax = dmax.max(d.abs());
@@ -111,11 +108,41 @@ pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
             return Some(Solution { x, condition: estimate, rank: cols });
         }
     }
-    svd_solve(&original, b, &scale)
+    svd_solve(&a, &diag, &rhs[..cols], &scale)
+}
+
+/// The equilibration and QR kernel as a [`pulp::WithSimd`] operation, so that pulp compiles it
+/// once per instruction set and runs the best one the processor has.
+struct Qr<'a> {
+    a: &'a mut Dense,
+    rhs: &'a mut [f64],
+    scale: &'a mut [f64],
+    diag: &'a mut [f64],
+}
+
+impl pulp::WithSimd for Qr<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let rows = self.a.rows;
+        for (j, s) in self.scale.iter_mut().enumerate() {
+            let col = &mut self.a.data[j * rows..(j + 1) * rows];
+            let norm = dot(col, col).sqrt();
+            if norm > 0.0 && norm.is_finite() {
+                *s = 1.0 / norm;
+                for v in col.iter_mut() {
+                    *v *= *s;
+                }
+            }
+        }
+        householder_qr(self.a, self.rhs, self.diag);
+    }
 }
 
 /// In-place Householder QR of `a`, applying the reflections to `rhs` as well. On return the
 /// strict upper triangle of `a` holds `R` without its diagonal, which goes to `diag`.
+#[inline(always)]
 fn householder_qr(a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
     let (rows, cols) = (a.rows, a.cols);
     for j in 0..cols {
@@ -134,41 +161,71 @@ fn householder_qr(a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
             continue;
         }
         let beta = 2.0 / vnorm2;
+        let len = rows - j;
         for c in 0..cols - j - 1 {
-            let col = &mut tail[c * rows + j..(c + 1) * rows];
+            let col = &mut tail[c * rows + j..c * rows + j + len];
             let s = beta * dot(v, col);
-            for (y, x) in col.iter_mut().zip(v.iter()) {
-                *y -= s * x;
-            }
+            axpy(-s, v, col);
         }
         let r = &mut rhs[j..];
         let s = beta * dot(v, r);
-        for (y, x) in r.iter_mut().zip(v.iter()) {
-            *y -= s * x;
-        }
+        axpy(-s, v, r);
     }
 }
 
-/// Dot product with four partial sums, which lets the compiler use SIMD lanes.
-#[inline]
+/// Dot product with sixteen partial sums: four independent chains of four SIMD lanes, so that
+/// the additions do not wait for each other (a single chain makes a dot product of a hundred
+/// terms latency-bound).
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let mut acc = [0.0; 16];
+    let (ca, cb) = (a.chunks_exact(16), b.chunks_exact(16));
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
+        for k in 0..16 {
             acc[k] += x[k] * y[k];
         }
     }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+    let mut tail = [0.0; 4];
+    let (ta, tb) = (ra.chunks_exact(4), rb.chunks_exact(4));
+    let (ea, eb) = (ta.remainder(), tb.remainder());
+    for (x, y) in ta.zip(tb) {
+        for k in 0..4 {
+            tail[k] += x[k] * y[k];
+        }
+    }
+    let end: f64 = ea.iter().zip(eb).map(|(x, y)| x * y).sum();
+    let mut lanes = [0.0; 4];
+    for k in 0..4 {
+        lanes[k] = ((acc[k] + acc[k + 4]) + (acc[k + 8] + acc[k + 12])) + tail[k];
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + end
 }
 
-/// Minimum-norm truncated-SVD solution of the equilibrated system (faer's thin SVD).
-fn svd_solve(a: &Dense, b: &[f64], scale: &[f64]) -> Option<Solution> {
-    let (rows, cols) = (a.rows, a.cols);
-    let m = Mat::<f64>::from_fn(rows, cols, |i, j| a.data[j * rows + i]);
-    let svd = m.thin_svd().ok()?;
+/// `y += alpha x`, in chunks of four so that it vectorises.
+#[inline(always)]
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    let mut cy = y.chunks_exact_mut(4);
+    let mut cx = x.chunks_exact(4);
+    for (yc, xc) in (&mut cy).zip(&mut cx) {
+        let t: [f64; 4] = std::array::from_fn(|k| yc[k] + alpha * xc[k]);
+        yc.copy_from_slice(&t);
+    }
+    for (yk, xk) in cy.into_remainder().iter_mut().zip(cx.remainder()) {
+        *yk += alpha * xk;
+    }
+}
+
+/// Minimum-norm truncated-SVD solution of `R x ≈ c` (faer's SVD of the `cols × cols` factor),
+/// with `R`'s strict upper part in `qr` and its diagonal in `diag`, unscaled by `scale`.
+fn svd_solve(qr: &Dense, diag: &[f64], c: &[f64], scale: &[f64]) -> Option<Solution> {
+    let (rows, cols) = (qr.rows, qr.cols);
+    let r = Mat::<f64>::from_fn(cols, cols, |i, j| match i.cmp(&j) {
+        std::cmp::Ordering::Less => qr.data[j * rows + i],
+        std::cmp::Ordering::Equal => diag[i],
+        std::cmp::Ordering::Greater => 0.0,
+    });
+    let svd = r.svd().ok()?;
     let (u, s, v) = (svd.U(), svd.S().column_vector(), svd.V());
     let smax = s[0];
     if smax.is_nan() || smax <= 0.0 || smax.is_infinite() {
@@ -182,11 +239,11 @@ fn svd_solve(a: &Dense, b: &[f64], scale: &[f64]) -> Option<Solution> {
             break;
         }
         rank += 1;
-        let mut utb = 0.0;
-        for (i, bi) in b.iter().enumerate() {
-            utb += u[(i, k)] * bi;
+        let mut utc = 0.0;
+        for (i, ci) in c.iter().enumerate() {
+            utc += u[(i, k)] * ci;
         }
-        let coef = utb / sk;
+        let coef = utc / sk;
         for (j, xj) in x.iter_mut().enumerate() {
             *xj += coef * v[(j, k)];
         }

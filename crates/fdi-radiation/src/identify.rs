@@ -107,6 +107,10 @@ pub fn identify_estimating_a_inf(
     run(data, None, options)
 }
 
+/// How much lower than the previous order's relative RMS error the first SK run of an order must
+/// end for the second start to be skipped (see [`FitOptions::second_start_above`]).
+const SECOND_START_GAIN: f64 = 0.98;
+
 /// One fitted order.
 #[derive(Debug, Clone)]
 struct Candidate {
@@ -201,7 +205,12 @@ impl<'a> Ctx<'a> {
         }
     }
 
-    fn fit_order(&self, n: usize) -> Result<Candidate, RadiationError> {
+    /// Fits order `n`; `previous` is the fit of order `n − 1`, if any.
+    fn fit_order(
+        &self,
+        n: usize,
+        previous: Option<&Candidate>,
+    ) -> Result<Candidate, RadiationError> {
         let needed = self.n_params(n);
         let n_freqs = self.data.n_freqs();
         if 2 * n_freqs < needed {
@@ -225,6 +234,12 @@ impl<'a> Ctx<'a> {
         fo.method = o.method;
         fo.max_iterations = o.max_iterations;
         fo.stability = Stability::Enforce;
+        // The second SK start (spread poles) only where the first did not find the improvement
+        // over order n − 1 that the nested model family promises: a first run at least
+        // `SECOND_START_GAIN` below the previous order's error is in a good basin.
+        if let Some(prev) = previous {
+            fo.second_start_above = Some(SECOND_START_GAIN * prev.fit_report.rms_rel_error);
+        }
         let fit = fdi_fit::fit(&self.response, &fo)?;
         let q = &fit.model.den;
         let q_scaled = self.problem.scale_den(q);
@@ -261,9 +276,9 @@ impl<'a> Ctx<'a> {
             }
         };
         let mut report = fit.report;
-        let (kernel, a_inf, reflected) = self.stabilised(kernel, a_inf, n)?;
+        let (kernel, a_inf, reflected, roots) = self.stabilised(kernel, a_inf, n)?;
         report.n_reflected_poles += reflected;
-        self.candidate(n, kernel, a_inf, report, refinement)
+        self.candidate_with_roots(n, kernel, a_inf, report, refinement, roots)
     }
 
     /// Guarantees a stable kernel: the fit and the refinement only produce stable denominators,
@@ -275,10 +290,11 @@ impl<'a> Ctx<'a> {
         kernel: RationalFunction,
         a_inf: f64,
         order: usize,
-    ) -> Result<(RationalFunction, f64, usize), RadiationError> {
+    ) -> Result<(RationalFunction, f64, usize, Vec<Complex64>), RadiationError> {
         let q = self.problem.scale_den(&kernel.den);
-        if q.roots()?.iter().all(|p| p.re < 0.0) {
-            return Ok((kernel, a_inf, 0));
+        let roots = q.roots()?;
+        if roots.iter().all(|p| p.re < 0.0) {
+            return Ok((kernel, a_inf, 0, roots));
         }
         let (q, reflected) = q.reflect_unstable_roots()?;
         let m = self
@@ -286,7 +302,8 @@ impl<'a> Ctx<'a> {
             .numerator(&q)
             .ok_or(RadiationError::Breakdown { stage: "numerator", order })?;
         let (a, kernel) = passivity::kernel_of(&self.problem, &m);
-        Ok((kernel, self.a_inf.unwrap_or(a), reflected))
+        let roots = self.problem.scale_den(&kernel.den).roots()?;
+        Ok((kernel, self.a_inf.unwrap_or(a), reflected, roots))
     }
 
     fn candidate(
@@ -297,13 +314,21 @@ impl<'a> Ctx<'a> {
         fit_report: FitReport,
         refinement: Option<RefinementReport>,
     ) -> Result<Candidate, RadiationError> {
-        let poles: Vec<Complex64> = self
-            .problem
-            .scale_den(&kernel.den)
-            .roots()?
-            .into_iter()
-            .map(|p| p * self.problem.w0)
-            .collect();
+        let roots = self.problem.scale_den(&kernel.den).roots()?;
+        self.candidate_with_roots(order, kernel, a_inf, fit_report, refinement, roots)
+    }
+
+    /// As [`Ctx::candidate`], given the roots of the scaled denominator.
+    fn candidate_with_roots(
+        &self,
+        order: usize,
+        kernel: RationalFunction,
+        a_inf: f64,
+        fit_report: FitReport,
+        refinement: Option<RefinementReport>,
+        scaled_roots: Vec<Complex64>,
+    ) -> Result<Candidate, RadiationError> {
+        let poles: Vec<Complex64> = scaled_roots.into_iter().map(|p| p * self.problem.w0).collect();
         let stable = poles.iter().all(|p| p.re < 0.0);
         let (r2_a, r2_b) = self.r2(&kernel, a_inf);
         let passivity = match self.options.passivity {
@@ -383,7 +408,8 @@ fn run(
     let mut first_r2: Option<usize> = None;
     let mut enforced_at: Option<(usize, EnforcementReport)> = None;
     for n in orders {
-        let cand = match ctx.fit_order(n) {
+        let previous = cands.last().filter(|c| c.order + 1 == n);
+        let cand = match ctx.fit_order(n, previous) {
             Ok(c) => c,
             // Running out of equations ends the search; it is an error only if nothing was fitted.
             Err(e @ RadiationError::TooFewFrequencies { .. }) if cands.is_empty() => return Err(e),

@@ -272,6 +272,60 @@ fn high_order_wide_band_fit_stays_usable() {
 }
 
 #[test]
+fn starting_from_the_true_poles_converges_at_once() {
+    // Noise-free data of a fourth-order response: SK weighted by the true denominator solves
+    // the output-error problem in its first iteration (at the rounding floor, or confirmed by
+    // the second).
+    let truth = rational(
+        Polynomial::new(vec![0.0, 1.0, 0.3]),
+        &[PoleSpec { omega_n: 0.4, zeta: 0.1 }, PoleSpec { omega_n: 1.5, zeta: 0.3 }],
+    );
+    let omega = log_grid(0.05, 10.0, 90);
+    let data = data_for(&truth, &omega);
+    let mut o = FitOptions::new(2, 4);
+    o.second_start = false;
+    let levy = fit(&data, &o).unwrap();
+    o.initial_poles = Some(truth.den.roots().unwrap());
+    let warm = fit(&data, &o).unwrap();
+    assert!(warm.report.iterations <= 2, "{:?}", warm.report);
+    assert!(scaled_error(&warm.model.den, &truth.den, 1.0) < 1e-9);
+    assert!(scaled_error(&warm.model.num, &truth.num, 1.0) < 1e-9);
+    // Poles on the axis (or non-finite ones) would make the weights vanish: Levy's start is
+    // used instead, with the same result as no initial poles at all.
+    o.initial_poles = Some(vec![Complex64::new(0.0, omega[10])]);
+    let fallback = fit(&data, &o).unwrap();
+    assert_eq!(fallback.model, levy.model);
+}
+
+#[test]
+fn the_second_start_runs_only_above_its_threshold() {
+    // A response with a weak resonance that Levy's start can miss: the runs with and without
+    // the second start differ, and `second_start_above` chooses between them.
+    let truth = rational(
+        Polynomial::new(vec![0.0, 1.0]),
+        &[PoleSpec { omega_n: 0.3, zeta: 0.05 }, PoleSpec { omega_n: 3.0, zeta: 0.02 }],
+    );
+    let omega = log_grid(0.05, 20.0, 60);
+    let mut rng = Rng::new(11);
+    let data =
+        FrequencyResponse::new(omega.clone(), add_noise(&sample(&truth, &omega), 0.05, &mut rng))
+            .unwrap();
+    let mut o = FitOptions::new(3, 4);
+    let both = fit(&data, &o).unwrap();
+    o.second_start = false;
+    let first = fit(&data, &o).unwrap();
+    assert_ne!(both.model, first.model, "the case does not tell the two runs apart");
+    o.second_start = true;
+    // Above the first run's error: the second start runs, as by default.
+    o.second_start_above = Some(0.5 * first.report.rms_rel_error);
+    assert_eq!(fit(&data, &o).unwrap().model, both.model);
+    // At or below it: the first run is kept.
+    o.second_start_above = Some(first.report.rms_rel_error);
+    assert_eq!(fit(&data, &o).unwrap().model, first.model);
+    assert!(both.report.rms_rel_error <= first.report.rms_rel_error);
+}
+
+#[test]
 fn input_errors_are_typed() {
     let omega = vec![1.0, 2.0, 3.0];
     let h = vec![Complex64::new(1.0, 0.0); 3];
