@@ -167,7 +167,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
             // method and can drift under noise). Try shorter steps along the change of the
             // denominator; if none helps, go on with the plain step.
             let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
-            for alpha in [0.5, 0.25, 0.125] {
+            for alpha in [0.5] {
                 let qa: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + alpha * (b - a)).collect();
                 let c = judge(Polynomial::new(qa))?;
                 if c.cost < low.cost {

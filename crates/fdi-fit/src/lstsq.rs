@@ -48,7 +48,7 @@ impl Dense {
     /// Euclidean norm of column `j`.
     pub fn col_norm(&self, j: usize) -> f64 {
         let c = self.col(j);
-        dot(c, c).sqrt()
+        c.iter().map(|x| x * x).sum::<f64>().sqrt()
     }
 }
 
@@ -124,11 +124,11 @@ impl pulp::WithSimd for Qr<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
         let rows = self.a.rows;
         for (j, s) in self.scale.iter_mut().enumerate() {
             let col = &mut self.a.data[j * rows..(j + 1) * rows];
-            let norm = dot(col, col).sqrt();
+            let norm = dot(simd, col, col).sqrt();
             if norm > 0.0 && norm.is_finite() {
                 *s = 1.0 / norm;
                 for v in col.iter_mut() {
@@ -136,26 +136,26 @@ impl pulp::WithSimd for Qr<'_> {
                 }
             }
         }
-        householder_qr(self.a, self.rhs, self.diag);
+        householder_qr(simd, self.a, self.rhs, self.diag);
     }
 }
 
 /// In-place Householder QR of `a`, applying the reflections to `rhs` as well. On return the
 /// strict upper triangle of `a` holds `R` without its diagonal, which goes to `diag`.
 #[inline(always)]
-fn householder_qr(a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
+fn householder_qr<S: pulp::Simd>(simd: S, a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
     let (rows, cols) = (a.rows, a.cols);
     for j in 0..cols {
         let (head, tail) = a.data.split_at_mut((j + 1) * rows);
         let v = &mut head[j * rows + j..(j + 1) * rows];
-        let norm = dot(v, v).sqrt();
+        let norm = dot(simd, v, v).sqrt();
         if norm == 0.0 {
             diag[j] = 0.0;
             continue;
         }
         let alpha = if v[0] > 0.0 { -norm } else { norm };
         v[0] -= alpha;
-        let vnorm2 = dot(v, v);
+        let vnorm2 = dot(simd, v, v);
         diag[j] = alpha;
         if vnorm2 == 0.0 {
             continue;
@@ -164,54 +164,48 @@ fn householder_qr(a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
         let len = rows - j;
         for c in 0..cols - j - 1 {
             let col = &mut tail[c * rows + j..c * rows + j + len];
-            let s = beta * dot(v, col);
-            axpy(-s, v, col);
+            let s = beta * dot(simd, v, col);
+            axpy(simd, -s, v, col);
         }
         let r = &mut rhs[j..];
-        let s = beta * dot(v, r);
-        axpy(-s, v, r);
+        let s = beta * dot(simd, v, r);
+        axpy(simd, -s, v, r);
     }
 }
 
-/// Dot product with sixteen partial sums: four independent chains of four SIMD lanes, so that
-/// the additions do not wait for each other (a single chain makes a dot product of a hundred
-/// terms latency-bound).
+/// Dot product in SIMD registers of the processor's width, with four independent
+/// accumulators (a single chain would make a dot product of a hundred terms latency-bound).
 #[inline(always)]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0; 16];
-    let (ca, cb) = (a.chunks_exact(16), b.chunks_exact(16));
+fn dot<S: pulp::Simd>(simd: S, a: &[f64], b: &[f64]) -> f64 {
+    let (ha, ta) = S::as_simd_f64s(a);
+    let (hb, tb) = S::as_simd_f64s(b);
+    let zero = simd.splat_f64s(0.0);
+    let mut acc = [zero; 4];
+    let (ca, cb) = (ha.chunks_exact(4), hb.chunks_exact(4));
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
-        for k in 0..16 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut tail = [0.0; 4];
-    let (ta, tb) = (ra.chunks_exact(4), rb.chunks_exact(4));
-    let (ea, eb) = (ta.remainder(), tb.remainder());
-    for (x, y) in ta.zip(tb) {
         for k in 0..4 {
-            tail[k] += x[k] * y[k];
+            acc[k] = simd.mul_add_e_f64s(x[k], y[k], acc[k]);
         }
     }
-    let end: f64 = ea.iter().zip(eb).map(|(x, y)| x * y).sum();
-    let mut lanes = [0.0; 4];
-    for k in 0..4 {
-        lanes[k] = ((acc[k] + acc[k + 4]) + (acc[k + 8] + acc[k + 12])) + tail[k];
+    for (k, (x, y)) in ra.iter().zip(rb).enumerate() {
+        acc[k] = simd.mul_add_e_f64s(*x, *y, acc[k]);
     }
-    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) + end
+    let total = simd.add_f64s(simd.add_f64s(acc[0], acc[1]), simd.add_f64s(acc[2], acc[3]));
+    let tail: f64 = ta.iter().zip(tb).map(|(x, y)| x * y).sum();
+    simd.reduce_sum_f64s(total) + tail
 }
 
-/// `y += alpha x`, in chunks of four so that it vectorises.
+/// `y += alpha x` in SIMD registers.
 #[inline(always)]
-fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    let mut cy = y.chunks_exact_mut(4);
-    let mut cx = x.chunks_exact(4);
-    for (yc, xc) in (&mut cy).zip(&mut cx) {
-        let t: [f64; 4] = std::array::from_fn(|k| yc[k] + alpha * xc[k]);
-        yc.copy_from_slice(&t);
+fn axpy<S: pulp::Simd>(simd: S, alpha: f64, x: &[f64], y: &mut [f64]) {
+    let (hx, tx) = S::as_simd_f64s(x);
+    let (hy, ty) = S::as_mut_simd_f64s(y);
+    let va = simd.splat_f64s(alpha);
+    for (yv, xv) in hy.iter_mut().zip(hx) {
+        *yv = simd.mul_add_e_f64s(va, *xv, *yv);
     }
-    for (yk, xk) in cy.into_remainder().iter_mut().zip(cx.remainder()) {
+    for (yk, xk) in ty.iter_mut().zip(tx) {
         *yk += alpha * xk;
     }
 }

@@ -46,6 +46,7 @@ impl Polynomial {
     }
 
     /// Coefficients in ascending powers; empty for the zero polynomial.
+    #[inline]
     pub fn coeffs(&self) -> &[f64] {
         &self.coeffs
     }
@@ -72,21 +73,25 @@ impl Polynomial {
     }
 
     /// Degree, or `None` for the zero polynomial.
+    #[inline]
     pub fn degree(&self) -> Option<usize> {
         self.coeffs.len().checked_sub(1)
     }
 
     /// Whether all coefficients are zero.
+    #[inline]
     pub fn is_zero(&self) -> bool {
         self.coeffs.is_empty()
     }
 
     /// Coefficient of the highest power (0 for the zero polynomial).
+    #[inline]
     pub fn leading(&self) -> f64 {
         self.coeffs.last().copied().unwrap_or(0.0)
     }
 
     /// Coefficient of `sᵏ` (0 beyond the degree).
+    #[inline]
     pub fn coeff(&self, k: usize) -> f64 {
         self.coeffs.get(k).copied().unwrap_or(0.0)
     }
@@ -113,16 +118,19 @@ impl Polynomial {
     }
 
     /// Value at a real point (Horner).
+    #[inline]
     pub fn eval(&self, x: f64) -> f64 {
         self.coeffs.iter().rev().fold(0.0, |acc, &c| acc * x + c)
     }
 
     /// Value at a complex point (Horner).
+    #[inline]
     pub fn eval_complex(&self, s: Complex64) -> Complex64 {
         self.coeffs.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, &c| acc * s + c)
     }
 
     /// Value on the imaginary axis, `p(jω)`.
+    #[inline]
     pub fn eval_jw(&self, omega: f64) -> Complex64 {
         self.eval_complex(Complex64::new(0.0, omega))
     }

@@ -188,6 +188,11 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<()> {
         None => FitConfig::default(),
     };
     config.apply_args(args);
+    if !args.single_thread {
+        // Start the worker threads now, so that they are up while the file is read rather than
+        // inside the identification.
+        rayon::spawn(|| ());
+    }
     let db = super::read_database(&args.input, &config.read_args())?;
     let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
     let outputs = Outputs {
