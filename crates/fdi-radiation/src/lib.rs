@@ -90,7 +90,7 @@ pub use fdi_fit::{Complex64, FitReport, Method, Polynomial, RationalFunction, Te
 pub use identify::{identify, identify_estimating_a_inf};
 pub use matrix::{
     CouplingFailure, CouplingModel, CouplingOverride, MatrixData, MatrixModel, MatrixOptions,
-    MimoPassivity, MimoStateSpace, StateBlock, identify_matrix,
+    MimoPassivity, MimoStateSpace, StateBlock, identify_matrix, identify_matrix_with_progress,
 };
 pub use model::{
     EnforcementReport, MinRealPart, OrderScanEntry, OrderSelection, PassivityReport,

@@ -256,6 +256,20 @@ pub fn identify_matrix(
     data: &MatrixData,
     options: &MatrixOptions,
 ) -> Result<MatrixModel, RadiationError> {
+    identify_matrix_with_progress(data, options, &|_, _| ())
+}
+
+/// As [`identify_matrix`], calling `progress(done, total)` each time a coupling is finished
+/// (from the worker thread that finished it, in completion order), e.g. to drive a progress bar.
+///
+/// # Errors
+///
+/// As [`identify_matrix`].
+pub fn identify_matrix_with_progress(
+    data: &MatrixData,
+    options: &MatrixOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<MatrixModel, RadiationError> {
     let n = data.n_dofs();
     for o in &options.overrides {
         if o.i >= n || o.k >= n {
@@ -279,8 +293,12 @@ pub fn identify_matrix(
             }
         }
     }
+    let total = jobs.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
     let run = |&(i, k, ov): &(usize, usize, Option<&CouplingOverride>)| {
-        (i, k, identify_coupling(data, options, i, k, ov))
+        let result = identify_coupling(data, options, i, k, ov);
+        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+        (i, k, result)
     };
     let results: Vec<_> = if options.parallel {
         jobs.par_iter().map(run).collect()

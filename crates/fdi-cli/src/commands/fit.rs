@@ -285,8 +285,13 @@ pub(crate) fn execute(
     )?;
     let options = matrix_options(&config, &jobs, n, estimate, outputs.single_thread)?;
     let started = Instant::now();
-    let progress = spinner(jobs.len());
-    let matrix = fdi_radiation::identify_matrix(&data, &options);
+    let progress = progress_bar(jobs.len());
+    let matrix = match &progress {
+        Some(bar) => fdi_radiation::identify_matrix_with_progress(&data, &options, &|done, _| {
+            bar.set_position(done as u64);
+        }),
+        None => fdi_radiation::identify_matrix(&data, &options),
+    };
     if let Some(p) = progress {
         p.finish_and_clear();
     }
@@ -335,16 +340,21 @@ pub(crate) fn execute(
     Ok(Executed { model, seconds })
 }
 
-/// A spinner on stderr while the couplings are identified, only when stderr is a terminal (a
-/// whole vessel with wild points left in takes a noticeable fraction of a second).
-fn spinner(n_couplings: usize) -> Option<indicatif::ProgressBar> {
+/// A progress bar on stderr, one tick per identified coupling, only when stderr is a terminal
+/// (a large multi-body file takes seconds; a single vessel a few milliseconds).
+fn progress_bar(n_couplings: usize) -> Option<indicatif::ProgressBar> {
     use std::io::IsTerminal;
     if !std::io::stderr().is_terminal() {
         return None;
     }
-    let p = indicatif::ProgressBar::new_spinner();
-    p.set_message(format!("identifying {n_couplings} couplings"));
-    p.enable_steady_tick(std::time::Duration::from_millis(80));
+    let p = indicatif::ProgressBar::new(n_couplings as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "identifying {bar:30} {pos}/{len} couplings {elapsed}",
+    ) {
+        p.set_style(style);
+    }
+    // Redrawn at most ten times a second, so that drawing costs nothing next to the work.
+    p.set_draw_target(indicatif::ProgressDrawTarget::stderr_with_hz(10));
     Some(p)
 }
 

@@ -5,7 +5,7 @@ use fdi_testkit::log_grid;
 use super::{test_grid, test_kernel};
 use crate::{
     CouplingOverride, MatrixData, MatrixModel, MatrixOptions, RadiationError, RationalFunction,
-    identify_matrix,
+    identify_matrix, identify_matrix_with_progress,
 };
 
 /// A 6-DOF vessel: all diagonal couplings plus the symmetric pairs 1-5/5-1, 2-4/4-2, 3-5/5-3
@@ -78,6 +78,22 @@ fn parallel_and_sequential_runs_are_identical() {
     o.parallel = false;
     let seq = identify_matrix(&data, &o).unwrap();
     assert_eq!(par, seq);
+}
+
+#[test]
+fn progress_is_reported_once_per_coupling() {
+    let (data, _) = vessel(true);
+    let o = MatrixOptions::default();
+    let seen = std::sync::Mutex::new(Vec::new());
+    let m = identify_matrix_with_progress(&data, &o, &|done, total| {
+        seen.lock().unwrap().push((done, total));
+    })
+    .unwrap();
+    let mut seen = seen.into_inner().unwrap();
+    seen.sort_unstable();
+    let n = m.couplings.len();
+    assert_eq!(seen, (1..=n).map(|d| (d, n)).collect::<Vec<_>>());
+    assert_eq!(m, identify_matrix(&data, &o).unwrap());
 }
 
 #[test]
