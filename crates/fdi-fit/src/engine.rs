@@ -137,12 +137,10 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         let p = ctx.numerator_for(&q, m, z).ok_or(FitError::Breakdown { iteration: 0 })?;
         Ok(Candidate { reflected, ..ctx.candidate(q, p) })
     };
-    let floor =
-        |c: &Candidate, b: &Candidate| c.cost <= b.cost * (1.0 + 1e-9) || c.cost.sqrt() <= 1e-13;
-    // `cur` drives the SK weights, `lowest` is the lowest output error on the trajectory, and
-    // `trajectory` holds every iterate, from which the best admissible one is picked at the end.
-    let mut cur: Option<Candidate> = None;
-    let mut lowest: Option<Candidate> = None;
+    let floor = |c: &Candidate, low: f64| c.cost <= low * (1.0 + 1e-9) || c.cost.sqrt() <= 1e-13;
+    // `trajectory` holds every iterate (its last one drives the SK weights), from which the
+    // best admissible one is picked at the end; `lowest` is the lowest output error on it.
+    let mut lowest: Option<f64> = None;
     let mut trajectory: Vec<Candidate> = Vec::new();
     let mut misses = 0;
     for it in 1..=sk_iterations {
@@ -160,45 +158,42 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
             None => ctx.candidate_with(sol.q.clone(), &qv, sol.p),
         };
         let mut cand_qv = Some(qv);
-        if let (Some(prev), Some(low)) = (&cur, &lowest)
+        if let (Some(prev), Some(low)) = (trajectory.last(), lowest)
             && !floor(&cand, low)
         {
             // Safeguard: the plain SK step did not lower the output error (SK is not a descent
-            // method and can drift under noise). Try shorter steps along the change of the
-            // denominator; if none helps, go on with the plain step.
+            // method and can drift under noise). Try the half step along the change of the
+            // denominator; if it does not help either, go on with the plain step. (Quarter and
+            // eighth steps as well helped in under 1 % of the cases on real data, at the cost
+            // of two more numerator solves each time.)
             let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
-            for alpha in [0.5] {
-                let qa: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + alpha * (b - a)).collect();
-                let c = judge(Polynomial::new(qa))?;
-                if c.cost < low.cost {
-                    cand = c;
-                    cand_qv = None;
-                    break;
-                }
+            let half: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + 0.5 * (b - a)).collect();
+            let c = judge(Polynomial::new(half))?;
+            if c.cost < low {
+                cand = c;
+                cand_qv = None;
             }
         }
-        trajectory.push(cand.clone());
         // Progress means a decrease of the output error by more than 1e-8 relative; three
         // iterations without progress end the run (the toolbox always runs 20).
-        let improved = lowest.as_ref().is_none_or(|l| cand.cost < l.cost * (1.0 - 1e-8));
-        let lower = lowest.as_ref().is_none_or(|l| cand.cost < l.cost);
-        let stationary =
-            lowest.as_ref().is_some_and(|l| (cand.cost - l.cost).abs() <= 1e-6 * l.cost);
+        let improved = lowest.is_none_or(|l| cand.cost < l * (1.0 - 1e-8));
+        let lower = lowest.is_none_or(|l| cand.cost < l);
+        let stationary = lowest.is_some_and(|l| (cand.cost - l).abs() <= 1e-6 * l);
         history.push(cand.cost.sqrt());
-        let change = cur.as_ref().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
+        let change = trajectory.last().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
         weights = cand_qv.unwrap_or_else(|| ctx.q_values(&cand.q));
         if lower {
-            lowest = Some(cand.clone());
+            lowest = Some(cand.cost);
         }
         if improved {
             misses = 0;
         } else {
             misses += 1;
         }
-        cur = Some(cand);
+        trajectory.push(cand);
         // Converged when the denominator stops changing, or when the output error is at the
         // rounding floor and no iteration can lower it.
-        let at_floor = lowest.as_ref().is_some_and(|l| l.cost.sqrt() <= 64.0 * f64::EPSILON);
+        let at_floor = lowest.is_some_and(|l| l.sqrt() <= 64.0 * f64::EPSILON);
         if change.is_some_and(|c| c <= options.rel_tolerance) || at_floor {
             termination = Termination::Converged;
             break;

@@ -72,10 +72,11 @@ impl Polynomial {
             });
             comp.eigenvalues().map_err(|_| PolyError::NoConvergence { degree: n })?
         };
+        let dcore = core.derivative();
         for r in &mut found {
             *r *= c;
             if options.polish {
-                *r = polish(&core, *r);
+                *r = polish(&core, &dcore, *r);
             }
         }
         pair_conjugates(&mut found);
@@ -174,8 +175,7 @@ fn quadratic(b: f64, c: f64) -> Vec<Complex64> {
 }
 
 /// Newton iterations `r ← r - p(r)/p'(r)` on the unscaled polynomial, keeping only improvements.
-fn polish(p: &Polynomial, mut r: Complex64) -> Complex64 {
-    let dp = p.derivative();
+fn polish(p: &Polynomial, dp: &Polynomial, mut r: Complex64) -> Complex64 {
     let mut res = p.eval_complex(r).norm();
     for _ in 0..8 {
         let d = dp.eval_complex(r);
