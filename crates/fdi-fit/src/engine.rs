@@ -47,7 +47,9 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
         // A second start, from n lightly damped poles spread log-uniformly over the band (the
         // starting poles of vector fitting): Levy's start can sit in the basin of a spurious
         // resonance that SK then cannot leave. Keep the run with the lower output error.
-        let alt = sk_run(&ctx, options, &ctx.spread_pole_weights(n))?;
+        let omega = data.omega();
+        let spread = spread_poles(omega[0], omega[omega.len() - 1], n);
+        let alt = sk_run(&ctx, options, &ctx.pole_weights(&spread))?;
         if alt.best.cost < run.best.cost {
             run = alt;
         }
@@ -92,6 +94,36 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
             stable,
         },
     })
+}
+
+/// `n` starting poles spread over the band `[omega_min, omega_max]` (rad/s), the starting poles
+/// of vector fitting: pairs `−0.01β ± jβ` with `β` log-spaced from `omega_min` to `omega_max`,
+/// and one real pole at `−√(omega_min omega_max)` when `n` is odd. The second start of
+/// [`fit`] uses them; give them as [`FitOptions::initial_poles`](crate::FitOptions) to run that
+/// start alone.
+///
+/// # Examples
+///
+/// ```
+/// let p = fdi_fit::spread_poles(0.1, 10.0, 5);
+/// assert_eq!(p.len(), 5);
+/// assert!(p.iter().all(|p| p.re < 0.0));
+/// assert_eq!(p[0].re, -1.0); // the real pole at the geometric mid-band
+/// ```
+pub fn spread_poles(omega_min: f64, omega_max: f64, n: usize) -> Vec<Complex64> {
+    let pairs = n / 2;
+    let mut poles = Vec::with_capacity(n);
+    if n % 2 == 1 {
+        poles.push(Complex64::new(-(omega_min * omega_max).sqrt(), 0.0));
+    }
+    for k in 0..pairs {
+        let t = if pairs > 1 { k as f64 / (pairs - 1) as f64 } else { 0.5 };
+        let beta = omega_min * (omega_max / omega_min).powf(t);
+        let alpha = 0.01 * beta;
+        poles.push(Complex64::new(-alpha, beta));
+        poles.push(Complex64::new(-alpha, -beta));
+    }
+    poles
 }
 
 /// Outcome of one Sanathanan–Koerner run.
@@ -357,22 +389,6 @@ impl Ctx {
             .collect();
         let norm = h.iter().zip(&sqrt_w).map(|(h, sw)| sw * sw * h.norm_sqr()).sum::<f64>();
         Ctx { w0, h0, s, h, sqrt_w, powers, norm: if norm > 0.0 { norm } else { 1.0 } }
-    }
-
-    /// `Q₀(s̃ₗ)` for `n` starting poles `-0.01β ± jβ` with `β` log-spaced over the scaled band
-    /// (one real pole at `-1` when `n` is odd).
-    fn spread_pole_weights(&self, n: usize) -> Vec<Complex64> {
-        let (lo, hi) = (self.s[0].im, self.s[self.len() - 1].im);
-        let pairs = n / 2;
-        let mut q =
-            if n % 2 == 1 { Polynomial::new(vec![1.0, 1.0]) } else { Polynomial::constant(1.0) };
-        for k in 0..pairs {
-            let t = if pairs > 1 { k as f64 / (pairs - 1) as f64 } else { 0.5 };
-            let beta = lo * (hi / lo).powf(t);
-            let alpha = 0.01 * beta;
-            q = &q * &Polynomial::new(vec![alpha * alpha + beta * beta, 2.0 * alpha, 1.0]);
-        }
-        self.s.iter().map(|&s| q.eval_complex(s)).collect()
     }
 
     fn len(&self) -> usize {

@@ -44,7 +44,7 @@ mod engine;
 pub mod lstsq;
 
 pub use data::{DataError, FrequencyResponse, check_frequencies};
-pub use engine::{fit, fit_numerator, rel_rms_error};
+pub use engine::{fit, fit_numerator, rel_rms_error, spread_poles};
 pub use fdi_poly::{Complex64, PolyError, Polynomial, RationalFunction};
 
 /// Estimation method.

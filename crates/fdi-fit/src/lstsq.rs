@@ -111,6 +111,68 @@ pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
     svd_solve(&a, &diag, &rhs[..cols], &scale)
 }
 
+/// The QR factorisation of a column-equilibrated tall matrix `A` with `Qᵀ b`, kept to solve the
+/// damped problems `min ‖A x − b‖² + λ ‖D x‖²` of Levenberg–Marquardt for several `λ`, where `D`
+/// holds the column norms of `A` (Marquardt's scaling). Each damped solve is a small
+/// `2n × n` least-squares problem `[R; √λ I] y ≈ [Qᵀb; 0]` in the equilibrated variables
+/// `y = D x`, instead of a new factorisation of the tall matrix.
+#[derive(Debug, Clone)]
+pub struct Factored {
+    cols: usize,
+    /// `R`, upper triangular, column-major `cols × cols`.
+    r: Vec<f64>,
+    /// The first `cols` entries of `Qᵀ b`.
+    c: Vec<f64>,
+    /// `1 / ‖A_j‖` (1 for a zero column).
+    scale: Vec<f64>,
+}
+
+impl Factored {
+    /// Factorises `a` (rows ≥ cols) with right-hand side `b`.
+    pub fn new(a: Dense, b: &[f64]) -> Self {
+        let (rows, cols) = (a.rows, a.cols);
+        debug_assert!(rows >= cols && b.len() == rows);
+        let mut a = a;
+        let mut rhs = b.to_vec();
+        let mut scale = vec![1.0; cols];
+        let mut diag = vec![0.0; cols];
+        pulp::Arch::new().dispatch(Qr {
+            a: &mut a,
+            rhs: &mut rhs,
+            scale: &mut scale,
+            diag: &mut diag,
+        });
+        let mut r = vec![0.0; cols * cols];
+        for j in 0..cols {
+            for i in 0..j {
+                r[j * cols + i] = a.data[j * rows + i];
+            }
+            r[j * cols + j] = diag[j];
+        }
+        rhs.truncate(cols);
+        Factored { cols, r, c: rhs, scale }
+    }
+
+    /// Minimiser of `‖A x − b‖² + λ ‖D x‖²` (`λ ≥ 0`), or `None` if non-finite values appear.
+    pub fn solve_damped(&self, lambda: f64) -> Option<Vec<f64>> {
+        let n = self.cols;
+        let mut m = Dense::zeros(2 * n, n);
+        for j in 0..n {
+            for i in 0..=j {
+                m.set(i, j, self.r[j * n + i]);
+            }
+            m.set(n + j, j, lambda.sqrt());
+        }
+        let mut rhs = vec![0.0; 2 * n];
+        rhs[..n].copy_from_slice(&self.c);
+        let mut y = solve(m, &rhs)?.x;
+        for (yj, s) in y.iter_mut().zip(&self.scale) {
+            *yj *= s;
+        }
+        Some(y)
+    }
+}
+
 /// The equilibration and QR kernel as a [`pulp::WithSimd`] operation, so that pulp compiles it
 /// once per instruction set and runs the best one the processor has.
 struct Qr<'a> {

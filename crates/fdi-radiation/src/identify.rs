@@ -24,7 +24,7 @@
 //! stability enforcement act on the kernel's own denominator. Either way the zero at s = 0 and the
 //! relative degree are exact (the numerator coefficient of s⁰ is not a parameter).
 
-use fdi_fit::{FitOptions, FrequencyResponse, Stability};
+use fdi_fit::{FitOptions, FrequencyResponse, Method, Stability};
 
 use crate::model::{
     OrderScanEntry, OrderSelection, RefinementReport, r_squared, reconstruct_kernel,
@@ -108,8 +108,12 @@ pub fn identify_estimating_a_inf(
 }
 
 /// How much lower than the previous order's relative RMS error the first SK run of an order must
-/// end for the second start to be skipped (see [`FitOptions::second_start_above`]).
+/// end for the second start to be skipped.
 const SECOND_START_GAIN: f64 = 0.98;
+
+/// A start carried through the structured step: final cost `(1 − R²_A) + (1 − R²_B)`, A∞, the
+/// kernel, the refinement and the SK report.
+type Finished = (f64, f64, RationalFunction, Option<RefinementReport>, FitReport);
 
 /// One fitted order.
 #[derive(Debug, Clone)]
@@ -124,6 +128,9 @@ struct Candidate {
     fit_report: FitReport,
     refinement: Option<RefinementReport>,
     passivity: Option<crate::PassivityReport>,
+    /// The lowest relative RMS error of the SK runs at this order (gates the second start of
+    /// the next order).
+    sk_error: f64,
 }
 
 impl Candidate {
@@ -234,15 +241,53 @@ impl<'a> Ctx<'a> {
         fo.method = o.method;
         fo.max_iterations = o.max_iterations;
         fo.stability = Stability::Enforce;
-        // The second SK start (spread poles) only where the first did not find the improvement
-        // over order n − 1 that the nested model family promises: a first run at least
-        // `SECOND_START_GAIN` below the previous order's error is in a good basin.
-        if let Some(prev) = previous {
-            fo.second_start_above = Some(SECOND_START_GAIN * prev.fit_report.rms_rel_error);
+        fo.second_start = false;
+        // Two SK starts: Levy's, and poles spread over the band (fdi-fit's second start, run
+        // here so that both can be carried through the structured refinement). The second runs
+        // only where the first did not find the improvement over order n − 1 that the nested
+        // model family promises: a first run at least `SECOND_START_GAIN` below the previous
+        // order's error is in a good basin.
+        let first = fdi_fit::fit(&self.response, &fo)?;
+        let mut sk_error = first.report.rms_rel_error;
+        let gate = previous.map(|p| SECOND_START_GAIN * p.sk_error).unwrap_or(0.0).max(1e-12);
+        // Each start goes through the structured step and the lower final cost wins: SK's
+        // weighted output error is not (1 − R²_A) + (1 − R²_B), so the better SK run is not
+        // always the better model.
+        let finish = |fit: fdi_fit::Fit| -> Result<Finished, RadiationError> {
+            let (a_inf, kernel, refinement) = self.structured(&fit, n)?;
+            let (r2_a, r2_b) = self.r2(&kernel, a_inf);
+            Ok(((1.0 - r2_a) + (1.0 - r2_b), a_inf, kernel, refinement, fit.report))
+        };
+        let mut finished = Vec::with_capacity(2);
+        if o.method != Method::Levy && sk_error > gate {
+            let omega = self.data.omega();
+            fo.initial_poles = Some(fdi_fit::spread_poles(omega[0], omega[omega.len() - 1], n));
+            finished.push(finish(first)?);
+            finished.push(finish(fdi_fit::fit(&self.response, &fo)?)?);
+            sk_error = sk_error.min(finished[1].4.rms_rel_error);
+        } else {
+            finished.push(finish(first)?);
         }
-        let fit = fdi_fit::fit(&self.response, &fo)?;
+        let best = finished.into_iter().reduce(|a, b| if b.0 < a.0 { b } else { a });
+        let (_, a_inf, kernel, refinement, mut report) =
+            best.ok_or(RadiationError::Breakdown { stage: "fit", order: n })?;
+        let (kernel, a_inf, reflected, roots) = self.stabilised(kernel, a_inf, n)?;
+        report.n_reflected_poles += reflected;
+        let mut c = self.candidate_with_roots(n, kernel, a_inf, report, refinement, roots)?;
+        c.sk_error = sk_error;
+        Ok(c)
+    }
+
+    /// The structured step for one SK fit: `(A∞, K, refinement)` with relative degree 1 built
+    /// in (re-estimated numerator, then the Levenberg–Marquardt refinement), or the toolbox's
+    /// truncation with [`NaStructure::TruncatedOriginal`].
+    fn structured(
+        &self,
+        fit: &fdi_fit::Fit,
+        n: usize,
+    ) -> Result<(f64, RationalFunction, Option<RefinementReport>), RadiationError> {
+        let o = self.options;
         let q = &fit.model.den;
-        let q_scaled = self.problem.scale_den(q);
         let mut refinement = None;
         let (a_inf, kernel) = match (self.a_inf, o.na_structure) {
             (None, NaStructure::TruncatedOriginal) => {
@@ -257,7 +302,7 @@ impl<'a> Ctx<'a> {
             _ => {
                 let start = self
                     .problem
-                    .numerator(&q_scaled)
+                    .numerator(&self.problem.scale_den(q))
                     .ok_or(RadiationError::Breakdown { stage: "numerator", order: n })?;
                 let m = if o.refine {
                     let r = self.problem.refine(start, o.refine_iterations);
@@ -275,10 +320,7 @@ impl<'a> Ctx<'a> {
                 (self.a_inf.unwrap_or(a), kernel)
             }
         };
-        let mut report = fit.report;
-        let (kernel, a_inf, reflected, roots) = self.stabilised(kernel, a_inf, n)?;
-        report.n_reflected_poles += reflected;
-        self.candidate_with_roots(n, kernel, a_inf, report, refinement, roots)
+        Ok((a_inf, kernel, refinement))
     }
 
     /// Guarantees a stable kernel: the fit and the refinement only produce stable denominators,
@@ -335,6 +377,7 @@ impl<'a> Ctx<'a> {
             PassivityMode::Ignore => None,
             _ => Some(check_passivity(&kernel, self.data.omega())?),
         };
+        let sk_error = fit_report.rms_rel_error;
         Ok(Candidate {
             order,
             kernel,
@@ -346,6 +389,7 @@ impl<'a> Ctx<'a> {
             fit_report,
             refinement,
             passivity,
+            sk_error,
         })
     }
 

@@ -214,8 +214,8 @@ impl Problem {
         let mut lambda: f64 = 1e-3;
         let mut steps = 0;
         let mut termination = Termination::MaxIterations;
-        let mut jac = lstsq::ColMajor::zeros(rows + cols, cols);
-        let mut res = vec![0.0; rows + cols];
+        let mut jac = lstsq::ColMajor::zeros(rows, cols);
+        let mut res = vec![0.0; rows];
         for _ in 0..iterations {
             // Model m = ã + P̃/Q̃: ∂m/∂q̃ₖ = −P̃ s̃ᵏ/Q̃², ∂m/∂ã = 1, ∂m/∂p̃ₖ = s̃ᵏ/Q̃.
             for l in 0..self.len() {
@@ -242,21 +242,15 @@ impl Problem {
                     jac.set(2 * l + 1, n + off + k, wi * v.im);
                 }
             }
-            let col_norms: Vec<f64> = (0..cols)
-                .map(|j| {
-                    let col = &jac.col(j)[..rows];
-                    col.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300)
-                })
-                .collect();
+            // One factorisation of the Jacobian serves every trial λ of this iteration: the
+            // damped step with Marquardt's scaling (the Jacobian's column norms) is a small
+            // triangular least-squares problem (`Factored::solve_damped`).
+            let factored = lstsq::Factored::new(jac.clone(), &res);
             let mut improved = false;
             // At most 8 rejected trials per iteration (λ grows by 4⁸ ≈ 6.6e4): beyond that the
             // point is a minimum for practical purposes.
             for _ in 0..8 {
-                let mut aug = jac.clone();
-                for (j, cn) in col_norms.iter().enumerate() {
-                    aug.set(rows + j, j, lambda.sqrt() * cn);
-                }
-                let Some(dx) = lstsq::solve_cm(aug, &res) else { break };
+                let Some(dx) = factored.solve_damped(lambda) else { break };
                 let mut q = cur.q.padded(n + 1);
                 for k in 0..n {
                     q[k] += dx[k];
