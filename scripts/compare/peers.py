@@ -4,10 +4,11 @@
 Runs `fdi fit` on the WAMIT FPSO at fixed orders and compares, per coupling and order, the
 smaller of R²_A and R²_B (on the same 58 frequencies) with the toolbox's order sweep and with
 scikit-rf vector fitting (the best of its start variants), from the peers' results stored in
-DATA/baseline. Prints a Markdown table and a summary; with --check, exits 1 unless fdi is at
-least as accurate as every stable toolbox fit at the same order (within --tolerance).
+DATA/baseline. Prints a Markdown table and a summary. Exits 1 if any fdi fit is unstable, if
+fewer than --at-least coupling-orders match or beat the toolbox, or, with --check, unless fdi
+is at least as accurate as every stable toolbox fit at the same order (within --tolerance).
 
-usage: peers.py FDI_BINARY DATA_DIR [--orders 2-8] [--check] [--tolerance 1e-3]
+usage: peers.py FDI_BINARY DATA_DIR [--orders 2-8] [--at-least N] [--check] [--tolerance 1e-3]
 """
 import argparse
 import json
@@ -30,6 +31,8 @@ def main():
     ap.add_argument("data")
     ap.add_argument("--orders", default="2-8")
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--at-least", type=int, default=0)
+    ap.add_argument("--summary", action="store_true", help="print the summary only")
     ap.add_argument("--tolerance", type=float, default=1e-3)
     a = ap.parse_args()
     lo, hi = (int(x) for x in a.orders.split("-"))
@@ -79,11 +82,12 @@ def main():
             fmt = lambda x: "-" if x is None else f"{x:.4f}"
             rows.append(f"| {i}-{k} | {n} | {ours:.4f}{'' if f['stable'] else ' (unstable)'} | "
                         f"{fmt(theirs)}{'' if not t or t['stable'] else ' (unstable)'} | {fmt(vfr)} |")
-    print("| coupling | order | fdi min R² | toolbox min R² | scikit-rf min R² |")
-    print("|---|---|---|---|---|")
-    print("\n".join(rows))
+    if not a.summary:
+        print("| coupling | order | fdi min R² | toolbox min R² | scikit-rf min R² |")
+        print("|---|---|---|---|---|")
+        print("\n".join(rows))
+        print()
     s = stats
-    print()
     print(f"{s['n']} coupling-orders: fdi >= toolbox in {s['ge_toolbox']}, "
           f">= scikit-rf in {s['ge_skrf']} of {s['n_skrf']} (within 1e-4); "
           f"stable: fdi {s['fdi_stable']}, toolbox {s['tb_stable']}; "
@@ -91,7 +95,9 @@ def main():
           f"scikit-rf {s['vf_passive']} of {s['diag']}")
     if fails:
         print("worse than a stable toolbox fit at the same order:\n  " + "\n  ".join(fails))
-    if a.check and fails:
+    bad = (a.check and fails) or s["fdi_stable"] < s["n"] or s["ge_toolbox"] < a.at_least
+    if bad:
+        print(f"FAILED: unstable fits or fewer than {a.at_least} matches of the toolbox")
         sys.exit(1)
 
 
