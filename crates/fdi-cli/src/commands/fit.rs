@@ -247,17 +247,25 @@ pub(crate) fn execute(
     };
     let mut jobs = resolve_jobs(db, &config, &selected)?;
     let mut notes = Vec::new();
-    if config.couplings.as_deref().unwrap_or("all").trim() == "all" {
-        let negligible: Vec<String> = (0..n)
+    let spec = config.couplings.as_deref().unwrap_or("all").trim();
+    if spec == "all" || spec == "diag" {
+        let noise = super::noise::noise(db);
+        let left_out: Vec<String> = (0..n)
             .flat_map(|i| (0..n).map(move |k| (i, k)))
-            .filter(|&(i, k)| db.coupling_has_data(i, k) && !significant(db, i, k))
+            .filter(|&(i, k)| (spec == "all" || i == k) && noise[i * n + k])
             .map(|(i, k)| format!("{}-{}", i + 1, k + 1))
             .collect();
-        if !negligible.is_empty() {
+        if !left_out.is_empty() {
+            let what = if left_out.len() == 1 {
+                "1 coupling was".to_string()
+            } else {
+                format!("{} couplings were", left_out.len())
+            };
             notes.push(format!(
-                "{} couplings below {NEGLIGIBLE:e} of their diagonals were left out as solver noise (name them in --couplings to fit them): {}",
-                negligible.len(),
-                negligible.join(", ")
+                "{what} left out as solver noise, below {:e} of their diagonals or {:e} of the largest coefficient (name them in --couplings to fit them): {}",
+                super::noise::NEGLIGIBLE_PAIR,
+                super::noise::NEGLIGIBLE_GLOBAL,
+                left_out.join(", ")
             ));
         }
     }
@@ -374,12 +382,14 @@ fn select_couplings(
                 .chain(db.damping.coupling(i, k))
                 .any(|&v| v != 0.0))
     };
+    let noise = super::noise::noise(db);
+    let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
     match spec.trim() {
         "all" => Ok((0..n)
             .flat_map(|i| (0..n).map(move |k| (i, k)))
-            .filter(|&(i, k)| has(i, k) && significant(db, i, k))
+            .filter(|&(i, k)| kept(i, k))
             .collect()),
-        "diag" => Ok((0..n).map(|i| (i, i)).filter(|&(i, k)| has(i, k)).collect()),
+        "diag" => Ok((0..n).map(|i| (i, i)).filter(|&(i, k)| kept(i, k)).collect()),
         list => {
             let mut out = Vec::new();
             for item in list.split(',') {
@@ -392,24 +402,6 @@ fn select_couplings(
             Ok(out)
         }
     }
-}
-
-/// Relative size below which an off-diagonal coupling counts as numerical noise of the solver
-/// (e.g. the sway-heave coupling of a laterally symmetric hull) and `all` leaves it out.
-pub(crate) const NEGLIGIBLE: f64 = 1e-3;
-
-/// Whether coupling `(i, k)` is larger than [`NEGLIGIBLE`] times the geometric mean of its two
-/// diagonal couplings, in added mass or in damping (the geometric mean has the coupling's units).
-pub(crate) fn significant(db: &HydroDatabase, i: usize, k: usize) -> bool {
-    if i == k {
-        return true;
-    }
-    let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let relative = |c: &fdi_io::Coefficients| {
-        let scale = (peak(c.coupling(i, i)) * peak(c.coupling(k, k))).sqrt();
-        if scale > 0.0 { peak(c.coupling(i, k)) / scale } else { f64::INFINITY }
-    };
-    relative(&db.added_mass) > NEGLIGIBLE || relative(&db.damping) > NEGLIGIBLE
 }
 
 /// Parses a 1-based `i-k` into 0-based indices.

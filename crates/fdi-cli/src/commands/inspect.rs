@@ -22,11 +22,13 @@ use std::fmt::Write as _;
 use std::io::Read as _;
 use std::path::Path;
 
-use fdi_io::{Coefficients, Format, HydroDatabase, Matrix};
+use fdi_io::{Format, HydroDatabase, Matrix};
 use serde::Serialize;
 
 use crate::args::{InspectArgs, ReadArgs};
 use crate::output;
+
+use super::noise::negligible;
 
 #[cfg(test)]
 mod tests;
@@ -36,15 +38,6 @@ mod tests;
 /// Capytaine demo hull reaches 2.4e-3 and the Capytaine sphere 3e-3 (at its highest
 /// frequency), while wild points give 1e-2 and more (the WAMIT FPSO 6.8e-2).
 const SYMMETRY_TOLERANCE: f64 = 1e-2;
-
-/// A coupling whose largest |value| is below this fraction of the largest |value| of the
-/// database is negligible (e.g. the yaw of a sphere) and is not checked.
-const NEGLIGIBLE_GLOBAL: f64 = 1e-10;
-
-/// An off-diagonal coupling whose largest |X_ik| is below this fraction of
-/// sqrt(max |X_ii| · max |X_kk|) is negligible: the couplings that vanish by symmetry come out
-/// of BEM codes at 1e-17 to 1e-5 of that scale (mesh noise), real ones at 1e-2 and above.
-const NEGLIGIBLE_PAIR: f64 = 1e-4;
 
 /// Runs `fdi inspect`.
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
@@ -117,33 +110,6 @@ fn coupling_name(i: usize, k: usize) -> String {
 }
 
 /// Largest |value| of coupling `(i, k)` over frequency.
-fn max_abs(c: &Coefficients, i: usize, k: usize) -> f64 {
-    c.coupling(i, k).iter().fold(0.0, |m, v| m.max(v.abs()))
-}
-
-/// Which couplings with data are negligible (see [`NEGLIGIBLE_GLOBAL`] and
-/// [`NEGLIGIBLE_PAIR`]), as a flag per coupling `[i * n + k]`.
-fn negligible(c: &Coefficients, has_data: &dyn Fn(usize, usize) -> bool) -> Vec<bool> {
-    let n = c.n_dofs;
-    let peak: Vec<f64> = (0..n * n).map(|ik| max_abs(c, ik / n, ik % n)).collect();
-    let global =
-        (0..n * n).filter(|&ik| has_data(ik / n, ik % n)).fold(0.0_f64, |m, ik| m.max(peak[ik]));
-    (0..n * n)
-        .map(|ik| {
-            let (i, k) = (ik / n, ik % n);
-            if !has_data(i, k) {
-                return false;
-            }
-            let tiny_globally = peak[ik] <= NEGLIGIBLE_GLOBAL * global;
-            let tiny_for_pair = i != k
-                && has_data(i, i)
-                && has_data(k, k)
-                && peak[ik] <= NEGLIGIBLE_PAIR * (peak[i * n + i] * peak[k * n + k]).sqrt();
-            tiny_globally || tiny_for_pair
-        })
-        .collect()
-}
-
 /// The largest asymmetry of a set of matrices (one per frequency).
 #[derive(Debug, Clone, Serialize)]
 pub(crate) struct Asymmetry {

@@ -5,6 +5,7 @@ mod demo;
 mod fit;
 mod fresp;
 mod inspect;
+mod noise;
 
 use std::path::Path;
 

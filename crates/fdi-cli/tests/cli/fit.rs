@@ -165,6 +165,30 @@ fn a_file_without_a_inf_is_fitted_with_a_inf_estimated() {
 }
 
 #[test]
+fn solver_noise_is_left_out_unless_named() {
+    // A sphere about its centre: yaw (DOF 6) and the couplings that vanish by symmetry are
+    // noise of the solver, 1e-29 to 1e-14 of the real coefficients.
+    let dir = tmp();
+    let sphere = format!("{DATA}/capytaine/sphere_nc3.nc");
+    let m = json(&fdi(dir.path(), &["fit", &sphere, "--json"]));
+    let mut fitted: Vec<(u64, u64)> = m["couplings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["i"].as_u64().unwrap(), c["k"].as_u64().unwrap()))
+        .collect();
+    fitted.sort_unstable();
+    assert_eq!(fitted, [(1, 1), (1, 5), (2, 2), (2, 4), (3, 3), (4, 2), (4, 4), (5, 1), (5, 5)]);
+    let o = fdi(dir.path(), &["fit", &sphere, "--couplings", "diag"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("note: 1 coupling was left out as solver noise"), "{}", stdout(&o));
+    assert!(stdout(&o).trim_end().ends_with(": 6-6"), "{}", stdout(&o));
+    // Named explicitly, a noise coupling is fitted.
+    let m = json(&fdi(dir.path(), &["fit", &sphere, "--couplings", "6-6", "--json"]));
+    assert_eq!(m["couplings"].as_array().unwrap().len(), 1);
+}
+
+#[test]
 fn error_paths_have_one_message_and_the_right_exit_code() {
     let dir = tmp();
     let o = fdi(dir.path(), &["fit", "missing.1"]);

@@ -1,6 +1,7 @@
 //! Unit tests of the checks of `fdi inspect` on synthetic data.
 
 use super::*;
+use fdi_io::Coefficients;
 
 /// A 2-DOF database with the given A at three frequencies, B = A / 10.
 fn db2(a: [[[f64; 3]; 2]; 2], has_data: [bool; 4]) -> HydroDatabase {
