@@ -77,14 +77,7 @@ pub struct Solution {
 /// nothing against an SVD of `A`, and it is much cheaper.
 pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
     let (rows, cols) = (a.rows, a.cols);
-    debug_assert!(rows >= cols && b.len() == rows);
-    let mut a = a;
-    let mut rhs = b.to_vec();
-    let mut scale = vec![1.0; cols];
-    let mut diag = vec![0.0; cols];
-    // The kernel runs with the widest SIMD instruction set the processor has (AVX2 on most
-    // x86-64), chosen at run time; the arithmetic, and so the result, is the same on every path.
-    pulp::Arch::new().dispatch(Qr { a: &mut a, rhs: &mut rhs, scale: &mut scale, diag: &mut diag });
+    let Householder { a, rhs, scale, diag } = factorise(a, b);
     let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
     for d in &diag {
         dmax = dmax.max(d.abs());
@@ -131,17 +124,7 @@ impl Factored {
     /// Factorises `a` (rows ≥ cols) with right-hand side `b`.
     pub fn new(a: Dense, b: &[f64]) -> Self {
         let (rows, cols) = (a.rows, a.cols);
-        debug_assert!(rows >= cols && b.len() == rows);
-        let mut a = a;
-        let mut rhs = b.to_vec();
-        let mut scale = vec![1.0; cols];
-        let mut diag = vec![0.0; cols];
-        pulp::Arch::new().dispatch(Qr {
-            a: &mut a,
-            rhs: &mut rhs,
-            scale: &mut scale,
-            diag: &mut diag,
-        });
+        let Householder { a, mut rhs, scale, diag } = factorise(a, b);
         let mut r = vec![0.0; cols * cols];
         for j in 0..cols {
             for i in 0..j {
@@ -171,6 +154,30 @@ impl Factored {
         }
         Some(y)
     }
+}
+
+/// A column-equilibrated Householder QR in place: `a` holds the reflectors below the diagonal
+/// and `R`'s strict upper part above it, `diag` `R`'s diagonal, `rhs` `Qᵀ b`, `scale` the
+/// column scaling `1 / ‖A_j‖`.
+struct Householder {
+    a: Dense,
+    rhs: Vec<f64>,
+    scale: Vec<f64>,
+    diag: Vec<f64>,
+}
+
+/// Equilibrates and factorises `a` (rows ≥ cols), applying the reflections to `b`.
+fn factorise(a: Dense, b: &[f64]) -> Householder {
+    let cols = a.cols;
+    debug_assert!(a.rows >= cols && b.len() == a.rows);
+    let mut a = a;
+    let mut rhs = b.to_vec();
+    let mut scale = vec![1.0; cols];
+    let mut diag = vec![0.0; cols];
+    // The kernel runs with the widest SIMD instruction set the processor has (AVX2 on most
+    // x86-64), chosen at run time; the paths differ only in rounding.
+    pulp::Arch::new().dispatch(Qr { a: &mut a, rhs: &mut rhs, scale: &mut scale, diag: &mut diag });
+    Householder { a, rhs, scale, diag }
 }
 
 /// The equilibration and QR kernel as a [`pulp::WithSimd`] operation, so that pulp compiles it

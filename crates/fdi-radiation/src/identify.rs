@@ -273,7 +273,7 @@ impl<'a> Ctx<'a> {
             best.ok_or(RadiationError::Breakdown { stage: "fit", order: n })?;
         let (kernel, a_inf, reflected, roots) = self.stabilised(kernel, a_inf, n)?;
         report.n_reflected_poles += reflected;
-        let mut c = self.candidate_with_roots(n, kernel, a_inf, report, refinement, roots)?;
+        let mut c = self.candidate(n, kernel, a_inf, report, refinement, roots)?;
         c.sk_error = sk_error;
         Ok(c)
     }
@@ -348,20 +348,8 @@ impl<'a> Ctx<'a> {
         Ok((kernel, self.a_inf.unwrap_or(a), reflected, roots))
     }
 
+    /// The candidate of one order, given the roots of its scaled denominator.
     fn candidate(
-        &self,
-        order: usize,
-        kernel: RationalFunction,
-        a_inf: f64,
-        fit_report: FitReport,
-        refinement: Option<RefinementReport>,
-    ) -> Result<Candidate, RadiationError> {
-        let roots = self.problem.scale_den(&kernel.den).roots()?;
-        self.candidate_with_roots(order, kernel, a_inf, fit_report, refinement, roots)
-    }
-
-    /// As [`Ctx::candidate`], given the roots of the scaled denominator.
-    fn candidate_with_roots(
         &self,
         order: usize,
         kernel: RationalFunction,
@@ -414,8 +402,9 @@ impl<'a> Ctx<'a> {
             // Keep the denominator bit for bit; only the numerator (and Â∞) was re-estimated.
             let kernel = RationalFunction::new(e.kernel.num, c.kernel.den.clone());
             let a_inf = self.a_inf.unwrap_or(e.a);
-            let updated =
-                self.candidate(c.order, kernel, a_inf, c.fit_report.clone(), c.refinement.clone())?;
+            let roots = self.problem.scale_den(&kernel.den).roots()?;
+            let (report, refinement) = (c.fit_report.clone(), c.refinement.clone());
+            let updated = self.candidate(c.order, kernel, a_inf, report, refinement, roots)?;
             // The exact test of the returned kernel has the last word.
             if updated.passivity.as_ref().is_some_and(|p| p.passive) {
                 *c = updated;

@@ -476,7 +476,8 @@ impl Inspection {
             self.couplings.len(),
             n * n
         );
-        if n <= 12 {
+        // A matrix of marks up to five bodies (30 DOFs, 94 columns); a list beyond.
+        if n <= 30 {
             let _ = write!(s, "    ");
             for k in 1..=n {
                 let _ = write!(s, "{k:>3}");
