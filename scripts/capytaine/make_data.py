@@ -16,6 +16,8 @@ Outputs (see scripts/capytaine/README.md for what each file is):
     crates/fdi-io/tests/data/capytaine/period_dim.nc   test matrix over `period` (main dimension `period`)
     crates/fdi-io/tests/data/capytaine/with_nan.nc     finite depth, omega = 0.1 failed in Capytaine -> NaN
     crates/fdi-io/tests/data/capytaine/nolid_barge.nc  80 x 20 x 5 m barge without lid (irregular freqs)
+    crates/fdi-io/tests/data/capytaine/wec_array.nc    three floating cylinders (WEC array), 18 DOFs,
+                                                       36 freqs, no omega = 0 / inf (A_inf estimated)
 
 Every file is written with Capytaine's own `cpt.export_dataset` (or `export_to_wamit`), the
 engine being chosen through xarray's `netcdf_engine_order` option exactly as xarray would choose
@@ -282,6 +284,26 @@ def make_fixtures(plot_dir: Path | None) -> None:
         plot_couplings(ds5, plot_dir / "nolid_barge.png", "nolid_barge",
                        pairs=[("Heave", "Heave"), ("Roll", "Roll"), ("Pitch", "Pitch"),
                               ("Sway", "Sway")])
+
+    # 7. A wave-energy array: three floating cylinders (radius 2 m, draft 3 m) on a triangle of
+    #    8 m sides, each with its own six DOFs about (x, y, -1 m); 36 frequencies and no
+    #    omega = inf, so that fdi estimates A_inf for all 18 x 18 couplings.
+    array = cpt.Multibody([wec_cylinder(f"wec_{k + 1}", c)
+                           for k, c in enumerate([(0.0, 0.0), (8.0, 0.0), (4.0, 6.9)])],
+                          name="wec_array")
+    ds6 = solve(array, {"omega": np.linspace(0.2, 3.0, 36), "water_depth": [np.inf],
+                        "rho": [RHO], "g": [G]}, "wec_array")
+    check_physical(ds6, "wec_array")
+    write_netcdf(ds6, FIXTURE_DIR / "wec_array.nc", "nc3")
+
+
+def wec_cylinder(name, xy, radius=2.0, draft=3.0):
+    """A floating vertical cylinder with a lid, its DOFs about (x, y, -1 m)."""
+    center = (xy[0], xy[1], 0.0)
+    mesh = cpt.mesh_vertical_cylinder(length=2.0 * draft, radius=radius, center=center,
+                                      resolution=(6, 24, 12)).immersed_part()
+    return rigid_body(mesh, name=name, rotation_center=(xy[0], xy[1], -1.0),
+                      center_of_mass=(xy[0], xy[1], -1.0))
 
 
 # --------------------------------------------------------------------------------------------

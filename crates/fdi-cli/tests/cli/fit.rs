@@ -189,6 +189,32 @@ fn solver_noise_is_left_out_unless_named() {
 }
 
 #[test]
+fn a_wave_energy_array_without_a_inf_gives_stable_passive_models() {
+    // Three floating cylinders (Capytaine, 18 DOFs, 36 frequencies, no omega = inf).
+    let dir = tmp();
+    let array = format!("{DATA}/capytaine/wec_array.nc");
+    let o = fdi(dir.path(), &["fit", &array, "--auto-clean", "--passivity", "enforce", "--json"]);
+    let m = json(&o);
+    let cs = m["couplings"].as_array().unwrap();
+    // Yaw of an axisymmetric body is solver noise: DOFs 6, 12 and 18 are left out entirely.
+    let diag: Vec<u64> =
+        cs.iter().filter(|c| c["i"] == c["k"]).map(|c| c["i"].as_u64().unwrap()).collect();
+    assert_eq!(diag, [1, 2, 3, 4, 5, 7, 8, 9, 10, 11, 13, 14, 15, 16, 17]);
+    assert!(cs.iter().all(|c| ![6, 12, 18].contains(&c["i"].as_u64().unwrap())));
+    assert!(cs.len() > 200, "{} couplings", cs.len());
+    for c in cs {
+        let name = format!("{}-{}", c["i"], c["k"]);
+        assert_eq!(c["stable"], true, "{name}");
+        assert_eq!(c["ainf_estimated"], true, "{name}");
+        let r2 = c["r2_a"].as_f64().unwrap().min(c["r2_b"].as_f64().unwrap());
+        assert!(r2 >= 0.99, "{name}: R² {r2}");
+        if c["i"] == c["k"] {
+            assert_eq!(c["passive"], true, "{name}");
+        }
+    }
+}
+
+#[test]
 fn error_paths_have_one_message_and_the_right_exit_code() {
     let dir = tmp();
     let o = fdi(dir.path(), &["fit", "missing.1"]);
