@@ -105,7 +105,7 @@ fn impulse_response_of_the_modal_form_is_the_residue_sum() {
 }
 
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(32))]
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 32, max_global_rejects: 8192, ..proptest::prelude::ProptestConfig::default() })]
 
     /// Random stable kernels: WA at the true order recovers the coefficients, and the modal
     /// realisation reproduces the identified kernel on a wide grid.
@@ -124,7 +124,13 @@ proptest::proptest! {
             specs.push(fdi_testkit::PoleSpec { omega_n: w[3], zeta: 1.0 });
         }
         let order = 2 * n_pairs + usize::from(real);
-        let truth = fdi_testkit::kernel(gain, &z[..order - 2], &specs);
+        // Zeros closer than 15 % of each other make the coefficients ill-conditioned (a double
+        // zero moves by √ε under rounding of the data): no fit can recover them to 1e-6.
+        let zs = &z[..order - 2];
+        proptest::prop_assume!(zs.iter().enumerate().all(|(a, za)| zs[a + 1..]
+            .iter()
+            .all(|zb| (za - zb).abs() > 0.15 * za.max(*zb))));
+        let truth = fdi_testkit::kernel(gain, zs, &specs);
         let omega = test_grid();
         let data = synth(&truth, 1.0e6, &omega);
         let mut o = RadiationOptions::default();
