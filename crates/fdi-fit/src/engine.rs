@@ -484,11 +484,17 @@ impl Ctx {
         let mut a = lstsq::Dense::zeros(rows, cols);
         let mut b = vec![0.0; rows];
         let mut scale = 0.0;
+        // Σₗ s̃ₗᵏ/Q₋₁(s̃ₗ) for the relaxation row, accumulated with the data rows.
+        let mut mean = vec![0.0; n + 1];
         for l in 0..len {
-            let inv = Complex64::new(self.sqrt_w[l], 0.0) / qprev[l];
+            let inv_q = 1.0 / qprev[l];
+            let inv = inv_q * self.sqrt_w[l];
             let pw = &self.powers[l];
             let hl = self.h[l] * inv;
             scale += hl.norm_sqr();
+            for (mk, p) in mean.iter_mut().zip(pw) {
+                *mk += (p * inv_q).re;
+            }
             for k in 0..=n {
                 let v = hl * pw[k];
                 a.set(2 * l, k, v.re);
@@ -502,10 +508,8 @@ impl Ctx {
         }
         // The relaxation row, weighted like the data rows: ‖w H/Q₋₁‖ / L.
         let beta = scale.sqrt() / len as f64;
-        for k in 0..=n {
-            let mean: f64 =
-                (0..len).map(|l| (self.powers[l][k] / qprev[l]).re).sum::<f64>() / len as f64;
-            a.set(2 * len, k, beta * mean);
+        for (k, mk) in mean.iter().enumerate() {
+            a.set(2 * len, k, beta * mk / len as f64);
         }
         b[2 * len] = beta;
         let sol = lstsq::solve(a, &b)?;
