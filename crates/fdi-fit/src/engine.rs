@@ -531,7 +531,7 @@ impl Ctx {
 
     /// `Q̃(s̃ₗ)` at every sample.
     fn q_values(&self, q: &Polynomial) -> Vec<Complex64> {
-        self.s.iter().map(|&s| q.eval_complex(s)).collect()
+        self.s.iter().map(|s| q.eval_jw(s.im)).collect()
     }
 
     /// Output-error least-squares numerator for a fixed scaled denominator.
@@ -582,7 +582,7 @@ impl Ctx {
     fn cost_with(&self, qv: &[Complex64], p: &Polynomial) -> f64 {
         let mut acc = 0.0;
         for l in 0..self.len() {
-            let e = self.h[l] - p.eval_complex(self.s[l]) / qv[l];
+            let e = self.h[l] - p.eval_jw(self.s[l].im) / qv[l];
             acc += self.sqrt_w[l] * self.sqrt_w[l] * e.norm_sqr();
         }
         let c = acc / self.norm;
@@ -595,7 +595,7 @@ impl Ctx {
             .s
             .iter()
             .zip(&self.h)
-            .map(|(&s, &h)| (h - c.p.eval_complex(s) / c.q.eval_complex(s)).norm())
+            .map(|(s, &h)| (h - c.p.eval_jw(s.im) / c.q.eval_jw(s.im)).norm())
             .fold(0.0, f64::max);
         (c.cost.sqrt(), if hmax > 0.0 { emax / hmax } else { emax })
     }
@@ -620,8 +620,8 @@ impl Ctx {
             let mut rhs = vec![0.0; rows + cols];
             for l in 0..self.len() {
                 let sw = self.sqrt_w[l];
-                let qv = cur.q.eval_complex(self.s[l]);
-                let pv = cur.p.eval_complex(self.s[l]);
+                let qv = cur.q.eval_jw(self.s[l].im);
+                let pv = cur.p.eval_jw(self.s[l].im);
                 let r = (self.h[l] - pv / qv) * sw;
                 rhs[2 * l] = -r.re;
                 rhs[2 * l + 1] = -r.im;

@@ -129,10 +129,18 @@ impl Polynomial {
         self.coeffs.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, &c| acc * s + c)
     }
 
-    /// Value on the imaginary axis, `p(jω)`.
+    /// Value on the imaginary axis, `p(jω)`, by Horner in `x = −ω²` over the even and the odd
+    /// coefficients: `p(jω) = E(x) + jω O(x)` with `E(x) = Σ c₂ₘ xᵐ`, `O(x) = Σ c₂ₘ₊₁ xᵐ`. A
+    /// quarter of the arithmetic of a complex Horner scheme at `jω`, with comparable rounding.
     #[inline]
     pub fn eval_jw(&self, omega: f64) -> Complex64 {
-        self.eval_complex(Complex64::new(0.0, omega))
+        let x = -omega * omega;
+        let (mut even, mut odd) = (0.0, 0.0);
+        for pair in self.coeffs.chunks(2).rev() {
+            even = even * x + pair[0];
+            odd = odd * x + pair.get(1).copied().unwrap_or(0.0);
+        }
+        Complex64::new(even, omega * odd)
     }
 
     /// Sum of the coefficient magnitudes weighted like the terms at `|x|`: `Σ |cₖ| |x|ᵏ`.

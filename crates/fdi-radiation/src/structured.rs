@@ -145,7 +145,7 @@ impl Problem {
     pub(crate) fn cost(&self, m: &ScaledModel) -> f64 {
         let mut acc = 0.0;
         for l in 0..self.len() {
-            let e = self.h[l] - m.a - m.p.eval_complex(self.s[l]) / m.q.eval_complex(self.s[l]);
+            let e = self.h[l] - m.a - m.p.eval_jw(self.s[l].im) / m.q.eval_jw(self.s[l].im);
             acc += (self.wr[l] * e.re).powi(2) + (self.wi[l] * e.im).powi(2);
         }
         if acc.is_finite() { acc } else { f64::INFINITY }
@@ -170,7 +170,7 @@ impl Problem {
             if self.with_constant {
                 a[(2 * l, 0)] = wr;
             }
-            let inv_q = 1.0 / q.eval_complex(self.s[l]);
+            let inv_q = 1.0 / q.eval_jw(self.s[l].im);
             for k in 0..n - 1 {
                 let v = self.powers[l][k] * inv_q;
                 a[(2 * l, off + k)] = wr * v.re;
@@ -220,8 +220,8 @@ impl Problem {
             // Model m = ã + P̃/Q̃: ∂m/∂q̃ₖ = −P̃ s̃ᵏ/Q̃², ∂m/∂ã = 1, ∂m/∂p̃ₖ = s̃ᵏ/Q̃.
             for l in 0..self.len() {
                 let (wr, wi) = (self.wr[l], self.wi[l]);
-                let qv = cur.q.eval_complex(self.s[l]);
-                let pv = cur.p.eval_complex(self.s[l]);
+                let qv = cur.q.eval_jw(self.s[l].im);
+                let pv = cur.p.eval_jw(self.s[l].im);
                 let inv_q = 1.0 / qv;
                 let e = self.h[l] - cur.a - pv * inv_q;
                 res[2 * l] = wr * e.re;

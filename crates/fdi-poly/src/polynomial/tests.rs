@@ -42,6 +42,27 @@ fn coefficient_order_is_ascending_and_descending_converts() {
 }
 
 #[test]
+fn evaluation_on_the_imaginary_axis_matches_complex_horner() {
+    // Degrees 0 to 9 (odd and even lengths), mixed signs and magnitudes, several frequencies.
+    for len in 0..=10 {
+        let p = Polynomial::new(
+            (0..len).map(|k| (k as f64 * 0.7 - 2.0) * 3f64.powi(k as i32 % 4)).collect(),
+        );
+        for w in [0.0, 1e-3, 0.37, 1.0, 2.5, 40.0] {
+            let (fast, slow) = (p.eval_jw(w), p.eval_complex(Complex64::new(0.0, w)));
+            let scale: f64 =
+                p.coeffs().iter().enumerate().map(|(k, c)| c.abs() * w.powi(k as i32)).sum();
+            assert!(
+                (fast - slow).norm() <= 1e-14 * scale.max(f64::MIN_POSITIVE),
+                "len {len}, w {w}: {fast} vs {slow}"
+            );
+        }
+    }
+    // p(s) = 2 + 3s + s²: p(2j) = 2 − 4 + 6j.
+    assert_eq!(Polynomial::new(vec![2.0, 3.0, 1.0]).eval_jw(2.0), c(-2.0, 6.0));
+}
+
+#[test]
 fn arithmetic_and_derivative() {
     let a = Polynomial::new(vec![1.0, 1.0]); // 1 + s
     let b = Polynomial::new(vec![-1.0, 1.0]); // -1 + s
