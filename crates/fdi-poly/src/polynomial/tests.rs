@@ -45,9 +45,8 @@ fn coefficient_order_is_ascending_and_descending_converts() {
 fn evaluation_on_the_imaginary_axis_matches_complex_horner() {
     // Degrees 0 to 9 (odd and even lengths), mixed signs and magnitudes, several frequencies.
     for len in 0..=10 {
-        let p = Polynomial::new(
-            (0..len).map(|k| (k as f64 * 0.7 - 2.0) * 3f64.powi(k as i32 % 4)).collect(),
-        );
+        let p =
+            Polynomial::new((0..len).map(|k| (k as f64 * 0.7 - 2.0) * 3f64.powi(k % 4)).collect());
         for w in [0.0, 1e-3, 0.37, 1.0, 2.5, 40.0] {
             let (fast, slow) = (p.eval_jw(w), p.eval_complex(Complex64::new(0.0, w)));
             let scale: f64 =
