@@ -31,19 +31,49 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
         line: None,
         kind: ReadErrorKind::Io(format!("{what}: {err}")),
     };
-    let mut tmp =
-        tempfile::Builder::new().prefix(".fdi-").suffix(".tmp").tempfile_in(dir).map_err(|e| {
-            fail(&format!("cannot create a temporary file in `{}`", dir.display()), &e)
-        })?;
+    let mut tmp = temp_file_in(dir, ".tmp")
+        .map_err(|e| fail(&format!("cannot create a temporary file in `{}`", dir.display()), &e))?;
     tmp.write_all(bytes).map_err(|e| fail("cannot write", &e))?;
     tmp.as_file().sync_all().map_err(|e| fail("cannot flush to disk", &e))?;
     tmp.persist(path).map_err(|e| fail("cannot rename the temporary file into place", &e.error))?;
     Ok(())
 }
 
+/// A temporary file in `dir` that becomes an ordinary output file when renamed: created with
+/// mode 0666 less the umask on Unix, like any file a program creates (tempfile's default, 0600,
+/// would leave model files unreadable to the rest of a team).
+pub(crate) fn temp_file_in(dir: &Path, suffix: &str) -> std::io::Result<tempfile::NamedTempFile> {
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".fdi-").suffix(suffix);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder.tempfile_in(dir)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[cfg(unix)]
+    #[test]
+    fn output_files_get_the_usual_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.json");
+        write_atomic(&path, b"{}").unwrap();
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        // 0666 less the umask: readable by everyone unless the umask says otherwise, and never
+        // the 0600 of a private temporary file when the umask allows more.
+        let umask = {
+            let probe = dir.path().join("probe");
+            std::fs::write(&probe, b"").unwrap();
+            0o666 & !(std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777)
+        };
+        assert_eq!(mode, 0o666 & !umask, "mode {mode:o}, umask {umask:o}");
+    }
 
     #[test]
     fn writes_and_replaces_without_leftovers() {

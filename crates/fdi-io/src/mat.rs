@@ -216,10 +216,7 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Re
         _ => Path::new("."),
     };
     let io = |detail: String| ReadError::new(ReadErrorKind::Io(detail)).with_path(path);
-    let tmp = tempfile::Builder::new()
-        .prefix(".fdi-")
-        .suffix(".mat.tmp")
-        .tempfile_in(dir)
+    let tmp = crate::atomic::temp_file_in(dir, ".mat.tmp")
         .map_err(|e| ReadError::io(path, &e))?
         .into_temp_path();
     let tmp_str =
