@@ -323,6 +323,22 @@ pub(crate) fn execute(
         }
     }
 
+    let not_passive: Vec<String> = matrix
+        .couplings
+        .iter()
+        .filter(|c| c.i == c.k && c.model.passivity.as_ref().is_some_and(|p| !p.passive))
+        .map(|c| format!("{}-{}", c.i + 1, c.k + 1))
+        .collect();
+    if !not_passive.is_empty()
+        && config.passivity.unwrap_or(PassivityArg::Check) == PassivityArg::Check
+    {
+        notes.push(format!(
+            "{} of the diagonal models are not passive (Re K(jω) < 0 at some ω): {}; --passivity enforce makes them passive, --passivity select takes the lowest order that is",
+            not_passive.len(),
+            not_passive.join(", ")
+        ));
+    }
+
     let options_json = serde_json::to_value(&config)?;
     let model = model_file(db, source, options_json, &matrix, &jobs)?;
     if let Some(path) = &outputs.model {

@@ -165,6 +165,21 @@ fn a_file_without_a_inf_is_fitted_with_a_inf_estimated() {
 }
 
 #[test]
+fn non_passive_diagonals_are_named_with_the_remedy() {
+    let dir = tmp();
+    let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3,5-5"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let note = out.lines().find(|l| l.contains("diagonal models are not passive"));
+    let note = note.unwrap_or_else(|| panic!("no passivity note in:\n{out}"));
+    assert!(note.contains("3-3") && note.contains("--passivity enforce"), "{note}");
+    // With enforcement they are passive, and the note is gone.
+    let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3,5-5", "--passivity", "enforce"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stdout(&o).contains("not passive"), "{}", stdout(&o));
+}
+
+#[test]
 fn solver_noise_is_left_out_unless_named() {
     // A sphere about its centre: yaw (DOF 6) and the couplings that vanish by symmetry are
     // noise of the solver, 1e-29 to 1e-14 of the real coefficients.
