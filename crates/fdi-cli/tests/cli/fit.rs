@@ -196,8 +196,9 @@ fn solver_noise_is_left_out_unless_named() {
     assert_eq!(fitted, [(1, 1), (1, 5), (2, 2), (2, 4), (3, 3), (4, 2), (4, 4), (5, 1), (5, 5)]);
     let o = fdi(dir.path(), &["fit", &sphere, "--couplings", "diag"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stdout(&o).contains("note: 1 coupling was left out as solver noise"), "{}", stdout(&o));
-    assert!(stdout(&o).trim_end().ends_with(": 6-6"), "{}", stdout(&o));
+    let out = stdout(&o);
+    let note = out.lines().find(|l| l.starts_with("note: 1 coupling was left out as solver noise"));
+    assert!(note.is_some_and(|l| l.ends_with(": 6-6")), "{out}");
     // Named explicitly, a noise coupling is fitted.
     let m = json(&fdi(dir.path(), &["fit", &sphere, "--couplings", "6-6", "--json"]));
     assert_eq!(m["couplings"].as_array().unwrap().len(), 1);
