@@ -178,6 +178,38 @@ fn passive_class(p: Option<bool>) -> &'static str {
     }
 }
 
+/// The verdict cells of one coupling, shared by the summary row and the coupling's header:
+/// the R² values and their classes, stability, passivity, A∞ and its source.
+struct Verdicts {
+    ca: &'static str,
+    r2a: String,
+    cb: &'static str,
+    r2b: String,
+    cs: &'static str,
+    stable: &'static str,
+    cp: &'static str,
+    passive: &'static str,
+    a_inf: String,
+    a_src: &'static str,
+}
+
+impl Verdicts {
+    fn of(c: &CouplingReport, threshold: f64) -> Self {
+        Verdicts {
+            ca: r2_class(c.r2_a, threshold),
+            r2a: fmt_r2(c.r2_a),
+            cb: r2_class(c.r2_b, threshold),
+            r2b: fmt_r2(c.r2_b),
+            cs: if c.stable { "good" } else { "poor" },
+            stable: yes_no(c.stable),
+            cp: passive_class(c.passive),
+            passive: passive_text(c.passive),
+            a_inf: fmt_sig(c.a_inf, 4),
+            a_src: if c.a_inf_estimated { "estimated" } else { "given" },
+        }
+    }
+}
+
 /// Subscript digits of a coupling, "₃₅" (or "₁₂,₃" when an index has two digits).
 fn subscript(i: usize, k: usize) -> String {
     let sub = |n: usize| -> String {
@@ -522,6 +554,7 @@ fn summary_section(out: &mut String, data: &ReportData, ids: &[String], threshol
     );
     for (c, id) in data.couplings.iter().zip(ids) {
         let n_total = c.omega.len() + c.dropped.len();
+        let v = Verdicts::of(c, threshold);
         let _ = writeln!(
             out,
             "<tr><td class=\"l\"><a href=\"#{id}\">{i}-{k}</a></td><td>{order}</td><td class=\"l\">{method}</td>\
@@ -532,16 +565,16 @@ fn summary_section(out: &mut String, data: &ReportData, ids: &[String], threshol
             k = c.k,
             order = c.order,
             method = escape(&c.method),
-            ca = r2_class(c.r2_a, threshold),
-            r2a = fmt_r2(c.r2_a),
-            cb = r2_class(c.r2_b, threshold),
-            r2b = fmt_r2(c.r2_b),
-            cs = if c.stable { "good" } else { "poor" },
-            stable = yes_no(c.stable),
-            cp = passive_class(c.passive),
-            passive = passive_text(c.passive),
-            a_inf = fmt_sig(c.a_inf, 4),
-            a_src = if c.a_inf_estimated { "estimated" } else { "given" },
+            ca = v.ca,
+            r2a = v.r2a,
+            cb = v.cb,
+            r2b = v.r2b,
+            cs = v.cs,
+            stable = v.stable,
+            cp = v.cp,
+            passive = v.passive,
+            a_inf = v.a_inf,
+            a_src = v.a_src,
             nd = c.dropped.len(),
         );
     }
@@ -621,6 +654,7 @@ fn coupling_section(out: &mut String, c: &CouplingReport, id: &str, plot_id: &st
         Some((a, b)) => format!("{}\u{2013}{} rad/s", fmt_sig(a, 3), fmt_sig(b, 3)),
         None => "none".to_owned(),
     };
+    let v = Verdicts::of(c, threshold);
     let _ = writeln!(
         out,
         "<ul class=\"facts\"><li><span>order</span>{order}</li><li><span>method</span>{method}</li>\
@@ -630,16 +664,16 @@ fn coupling_section(out: &mut String, c: &CouplingReport, id: &str, plot_id: &st
          <li><span>points</span>{n_kept} kept, {n_drop} removed</li><li><span>data range</span>{range_text}</li></ul>",
         order = c.order,
         method = escape(&c.method),
-        a_inf = fmt_sig(c.a_inf, 4),
-        a_src = if c.a_inf_estimated { "estimated" } else { "given" },
-        ca = r2_class(c.r2_a, threshold),
-        r2a = fmt_r2(c.r2_a),
-        cb = r2_class(c.r2_b, threshold),
-        r2b = fmt_r2(c.r2_b),
-        cs = if c.stable { "good" } else { "poor" },
-        stable = yes_no(c.stable),
-        cp = passive_class(c.passive),
-        passive = passive_text(c.passive),
+        a_inf = v.a_inf,
+        a_src = v.a_src,
+        ca = v.ca,
+        r2a = v.r2a,
+        cb = v.cb,
+        r2b = v.r2b,
+        cs = v.cs,
+        stable = v.stable,
+        cp = v.cp,
+        passive = v.passive,
         n_kept = c.omega.len(),
         n_drop = c.dropped.len(),
     );
