@@ -234,7 +234,9 @@ pub(crate) fn execute(
 ) -> anyhow::Result<Executed> {
     let n = db.n_dofs();
     let file = source.file.clone();
-    let selected = select_couplings(db, config.couplings.as_deref().unwrap_or("all"), &file)?;
+    let noise = super::noise::noise(db);
+    let selected =
+        select_couplings(db, &noise, config.couplings.as_deref().unwrap_or("all"), &file)?;
     let estimate = match config.ainf {
         Some(AinfArg::Estimate) => true,
         Some(AinfArg::Given) if db.a_inf.is_none() => {
@@ -249,7 +251,6 @@ pub(crate) fn execute(
     let mut notes = Vec::new();
     let spec = config.couplings.as_deref().unwrap_or("all").trim();
     if spec == "all" || spec == "diag" {
-        let noise = super::noise::noise(db);
         let left_out: Vec<String> = (0..n)
             .flat_map(|i| (0..n).map(move |k| (i, k)))
             .filter(|&(i, k)| (spec == "all" || i == k) && noise[i * n + k])
@@ -382,9 +383,11 @@ fn progress_bar(n_couplings: usize) -> Option<indicatif::ProgressBar> {
     Some(p)
 }
 
-/// Parses `all`, `diag` or `3-3,5-3` into 0-based couplings, checking each has data.
+/// Parses `all`, `diag` or `3-3,5-3` into 0-based couplings, checking each has data; `all` and
+/// `diag` leave out the couplings flagged in `noise` (see [`super::noise::noise`]).
 fn select_couplings(
     db: &HydroDatabase,
+    noise: &[bool],
     spec: &str,
     file: &str,
 ) -> anyhow::Result<Vec<(usize, usize)>> {
@@ -398,7 +401,6 @@ fn select_couplings(
                 .chain(db.damping.coupling(i, k))
                 .any(|&v| v != 0.0))
     };
-    let noise = super::noise::noise(db);
     let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
     match spec.trim() {
         "all" => Ok((0..n)
