@@ -616,8 +616,8 @@ impl Ctx {
         let mut steps = 0;
         for _ in 0..o.refine_iterations {
             // Residual r = √w (H̃ - P̃/Q̃); ∂r/∂p̃ₖ = -√w s̃^(k+z)/Q̃; ∂r/∂q̃ₖ = √w P̃ s̃ᵏ/Q̃².
-            let mut jac = lstsq::Dense::zeros(rows + cols, cols);
-            let mut rhs = vec![0.0; rows + cols];
+            let mut jac = lstsq::Dense::zeros(rows, cols);
+            let mut rhs = vec![0.0; rows];
             for l in 0..self.len() {
                 let sw = self.sqrt_w[l];
                 let qv = cur.q.eval_jw(self.s[l].im);
@@ -638,22 +638,19 @@ impl Ctx {
                     jac.set(2 * l + 1, n + k, v.im);
                 }
             }
-            let col_norms: Vec<f64> = (0..cols).map(|j| jac.col_norm(j).max(1e-300)).collect();
+            // One factorisation serves every trial λ (damping scaled by the column norms).
+            let factored = lstsq::Factored::new(jac, &rhs);
             let mut improved = false;
             while lambda < 1e12 {
-                let mut aug = jac.clone();
-                for (j, cn) in col_norms.iter().enumerate() {
-                    aug.set(rows + j, j, lambda.sqrt() * cn);
-                }
-                let Some(sol) = lstsq::solve(aug, &rhs) else { break };
+                let Some(dx) = factored.solve_damped(lambda) else { break };
                 let mut q = cur.q.padded(n + 1);
-                for (qk, dk) in q.iter_mut().zip(&sol.x[..n]) {
+                for (qk, dk) in q.iter_mut().zip(&dx[..n]) {
                     *qk += dk;
                 }
                 q[n] = 1.0;
                 let mut p = cur.p.padded(m + 1);
                 for k in 0..np {
-                    p[k + z] += sol.x[n + k];
+                    p[k + z] += dx[n + k];
                 }
                 let cand = self.candidate(Polynomial::new(q), Polynomial::new(p));
                 let admissible = o.stability == Stability::Ignore || cand.q.is_hurwitz();

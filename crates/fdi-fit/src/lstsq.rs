@@ -39,17 +39,6 @@ impl Dense {
     pub fn set(&mut self, i: usize, j: usize, v: f64) {
         self.data[j * self.rows + i] = v;
     }
-
-    /// Column `j`.
-    pub fn col(&self, j: usize) -> &[f64] {
-        &self.data[j * self.rows..(j + 1) * self.rows]
-    }
-
-    /// Euclidean norm of column `j`.
-    pub fn col_norm(&self, j: usize) -> f64 {
-        let c = self.col(j);
-        c.iter().map(|x| x * x).sum::<f64>().sqrt()
-    }
 }
 
 /// Result of one least-squares solve.
