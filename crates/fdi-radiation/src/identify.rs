@@ -111,9 +111,16 @@ pub fn identify_estimating_a_inf(
 /// end for the second start to be skipped.
 const SECOND_START_GAIN: f64 = 0.98;
 
-/// A start carried through the structured step: final cost `(1 − R²_A) + (1 − R²_B)`, A∞, the
-/// kernel, the refinement and the SK report.
-type Finished = (f64, f64, RationalFunction, Option<RefinementReport>, FitReport);
+/// An SK start carried through the structured step.
+struct Finished {
+    /// `(1 − R²_A) + (1 − R²_B)` of the result.
+    cost: f64,
+    a_inf: f64,
+    kernel: RationalFunction,
+    refinement: Option<RefinementReport>,
+    /// The SK fit's report.
+    report: FitReport,
+}
 
 /// One fitted order.
 #[derive(Debug, Clone)]
@@ -256,21 +263,20 @@ impl<'a> Ctx<'a> {
         let finish = |fit: fdi_fit::Fit| -> Result<Finished, RadiationError> {
             let (a_inf, kernel, refinement) = self.structured(&fit, n)?;
             let (r2_a, r2_b) = self.r2(&kernel, a_inf);
-            Ok(((1.0 - r2_a) + (1.0 - r2_b), a_inf, kernel, refinement, fit.report))
+            let cost = (1.0 - r2_a) + (1.0 - r2_b);
+            Ok(Finished { cost, a_inf, kernel, refinement, report: fit.report })
         };
-        let mut finished = Vec::with_capacity(2);
+        let mut best = finish(first)?;
         if o.method != Method::Levy && sk_error > gate {
             let omega = self.data.omega();
             fo.initial_poles = Some(fdi_fit::spread_poles(omega[0], omega[omega.len() - 1], n));
-            finished.push(finish(first)?);
-            finished.push(finish(fdi_fit::fit(&self.response, &fo)?)?);
-            sk_error = sk_error.min(finished[1].4.rms_rel_error);
-        } else {
-            finished.push(finish(first)?);
+            let second = finish(fdi_fit::fit(&self.response, &fo)?)?;
+            sk_error = sk_error.min(second.report.rms_rel_error);
+            if second.cost < best.cost {
+                best = second;
+            }
         }
-        let best = finished.into_iter().reduce(|a, b| if b.0 < a.0 { b } else { a });
-        let (_, a_inf, kernel, refinement, mut report) =
-            best.ok_or(RadiationError::Breakdown { stage: "fit", order: n })?;
+        let Finished { a_inf, kernel, refinement, mut report, .. } = best;
         let (kernel, a_inf, reflected, roots) = self.stabilised(kernel, a_inf, n)?;
         report.n_reflected_poles += reflected;
         let mut c = self.candidate(n, kernel, a_inf, report, refinement, roots)?;
