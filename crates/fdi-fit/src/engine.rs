@@ -28,16 +28,14 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
     let ctx = Ctx::new(data, options.num_degree.max(options.den_degree));
     let n = options.den_degree;
 
-    let start = match &options.initial_poles {
-        Some(poles) if options.method != Method::Levy => ctx.pole_weights(poles),
-        _ => Vec::new(),
-    };
     // Levy's start unless given poles that leave the weights finite and nonzero on the samples.
-    let start = if !start.is_empty() && start.iter().all(|d| d.norm_sqr() > 0.0 && d.is_finite()) {
-        start
-    } else {
-        vec![Complex64::new(1.0, 0.0); ctx.len()]
-    };
+    let start = options
+        .initial_poles
+        .as_ref()
+        .filter(|_| options.method != Method::Levy)
+        .map(|poles| ctx.pole_weights(poles))
+        .filter(|w| usable_weights(w))
+        .unwrap_or_else(|| vec![Complex64::new(1.0, 0.0); ctx.len()]);
     let mut run = sk_run(&ctx, options, &start)?;
     if options.second_start
         && options.method != Method::Levy
@@ -124,6 +122,11 @@ pub fn spread_poles(omega_min: f64, omega_max: f64, n: usize) -> Vec<Complex64> 
         poles.push(Complex64::new(-alpha, -beta));
     }
     poles
+}
+
+/// Whether SK weights `1/|Q₀(s̃ₗ)|` can be formed: every `Q₀(s̃ₗ)` finite and nonzero.
+fn usable_weights(q_values: &[Complex64]) -> bool {
+    q_values.iter().all(|d| d.norm_sqr() > 0.0 && d.is_finite())
 }
 
 /// Outcome of one Sanathanan–Koerner run.
@@ -237,7 +240,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         if it == sk_iterations && options.method != Method::Levy {
             termination = Termination::MaxIterations;
         }
-        if weights.iter().any(|d| !(d.norm_sqr() > 0.0 && d.is_finite())) {
+        if !usable_weights(&weights) {
             // The denominator vanished on the axis (a pole exactly on a sample).
             termination = Termination::Stalled;
             break;
