@@ -1,8 +1,16 @@
-//! Command-line arguments (clap derive). Raw arguments only; validation happens in the commands.
+//! Command-line arguments (clap derive): the raw flags. [`crate::options`] turns them into
+//! validated settings; the words of enum-valued flags come from the libraries
+//! ([`fdi_io::config::Choice`]), so a new reader or method adds no code here.
+
+mod choice;
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand};
+use fdi_radiation::pipeline::AInf;
+use fdi_radiation::{Method, OrderRule, PassivityMode};
+
+pub(crate) use choice::InputFormat;
 
 /// Frequency-domain identification of radiation-force models (Perez & Fossen 2009).
 #[derive(Debug, Parser)]
@@ -29,47 +37,12 @@ pub(crate) enum Command {
     Fresp(FrespCommand),
 }
 
-/// Input file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(crate) enum FormatArg {
-    /// Detect from content and extension.
-    Auto,
-    /// WAMIT `.1` (with `.out`/`.cfg` beside it).
-    Wamit,
-    /// ShipX/VERES `.re7`.
-    Veres,
-    /// Nemoh `RadiationCoefficients.tec`.
-    Nemoh,
-    /// Capytaine NetCDF `.nc`.
-    Capytaine,
-    /// fdi's CSV layout (docs/hydro-db-csv.md).
-    Csv,
-    /// fdi's tool-neutral JSON (docs/hydro-db-json.md).
-    Json,
-}
-
-impl FormatArg {
-    /// The reader's format, `None` for auto-detection.
-    pub(crate) fn to_format(self) -> Option<fdi_io::Format> {
-        match self {
-            FormatArg::Auto => None,
-            FormatArg::Wamit => Some(fdi_io::Format::Wamit),
-            FormatArg::Veres => Some(fdi_io::Format::Veres),
-            FormatArg::Nemoh => Some(fdi_io::Format::Nemoh),
-            FormatArg::Capytaine => Some(fdi_io::Format::Capytaine),
-            FormatArg::Csv => Some(fdi_io::Format::Csv),
-            FormatArg::Json => Some(fdi_io::Format::Json),
-        }
-    }
-}
-
 /// How a hydrodynamic file is read (shared by `fit`, `inspect` and `convert`).
 #[derive(Debug, Clone, Args)]
 pub(crate) struct ReadArgs {
     /// Input format (default: detected from content and extension).
-    #[arg(long, value_enum)]
-    pub(crate) format: Option<FormatArg>,
+    #[arg(long, value_parser = choice::input_format())]
+    pub(crate) format: Option<InputFormat>,
     /// Water density used to dimensionalise nondimensional formats (WAMIT), kg/m³ [default: 1025].
     #[arg(long, value_name = "RHO")]
     pub(crate) rho: Option<f64>,
@@ -81,38 +54,6 @@ pub(crate) struct ReadArgs {
     pub(crate) speed: Option<f64>,
 }
 
-/// Whether A∞ is taken from the file or estimated jointly with K(s).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(crate) enum AinfArg {
-    /// Use the file's infinite-frequency added mass (WA).
-    Given,
-    /// Estimate A∞ from the data (NA), as for strip-theory codes.
-    Estimate,
-}
-
-/// Order-selection rule.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(crate) enum OrderRuleArg {
-    /// Both R² of A and B must reach the threshold (default).
-    Both,
-    /// Either R² reaching it suffices (the original toolbox's loop).
-    Either,
-}
-
-/// Passivity handling.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(crate) enum PassivityArg {
-    /// Exact test of every diagonal model, reported.
-    Check,
-    /// The lowest order meeting R² that is also passive.
-    Select,
-    /// Make non-passive diagonal models passive with the least loss of accuracy.
-    Enforce,
-}
-
 /// Arguments of `fdi fit`.
 #[derive(Debug, Args)]
 pub(crate) struct FitArgs {
@@ -122,8 +63,8 @@ pub(crate) struct FitArgs {
     #[command(flatten)]
     pub(crate) read: ReadArgs,
     /// A∞ from the file (given) or estimated (default: given when the file has it).
-    #[arg(long, value_enum)]
-    pub(crate) ainf: Option<AinfArg>,
+    #[arg(long, value_parser = choice::parser::<AInf>())]
+    pub(crate) ainf: Option<AInf>,
     /// Couplings to identify: `all` (with data), `diag`, or a list `3-3,5-3` (1-based force-motion).
     #[arg(long, value_name = "SET")]
     pub(crate) couplings: Option<String>,
@@ -134,14 +75,14 @@ pub(crate) struct FitArgs {
     #[arg(long, value_name = "R2")]
     pub(crate) r2: Option<f64>,
     /// Order-selection rule [default: both].
-    #[arg(long, value_enum)]
-    pub(crate) order_rule: Option<OrderRuleArg>,
+    #[arg(long, value_parser = choice::parser::<OrderRule>())]
+    pub(crate) order_rule: Option<OrderRule>,
     /// Fixed order of a coupling, e.g. `--order 3-3=4` (repeatable).
     #[arg(long = "order", value_name = "I-K=N")]
     pub(crate) orders: Vec<String>,
     /// Least-squares method [default: sk].
-    #[arg(long, value_enum)]
-    pub(crate) method: Option<MethodArg>,
+    #[arg(long, value_parser = choice::parser::<Method>())]
+    pub(crate) method: Option<Method>,
     /// Lowest frequency used, rad/s.
     #[arg(long, value_name = "W")]
     pub(crate) wmin: Option<f64>,
@@ -156,8 +97,8 @@ pub(crate) struct FitArgs {
     #[arg(long)]
     pub(crate) auto_clean: bool,
     /// Passivity handling of the diagonal couplings [default: check].
-    #[arg(long, value_enum)]
-    pub(crate) passivity: Option<PassivityArg>,
+    #[arg(long, value_parser = choice::parser::<PassivityMode>())]
+    pub(crate) passivity: Option<PassivityMode>,
     /// TOML file with the same options, and per-coupling ones (command-line flags win).
     #[arg(long, value_name = "FILE")]
     pub(crate) config: Option<PathBuf>,
@@ -219,29 +160,6 @@ pub(crate) enum FrespCommand {
     Fit(FrespFitArgs),
 }
 
-/// Estimation method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub(crate) enum MethodArg {
-    /// Levy's linearised least squares (one solve).
-    Levy,
-    /// Sanathanan–Koerner iteration (default).
-    Sk,
-    /// Gauss–Newton / Levenberg–Marquardt on the output error, started from SK.
-    Gn,
-}
-
-impl MethodArg {
-    /// The library's method.
-    pub(crate) fn to_method(self) -> fdi_fit::Method {
-        match self {
-            MethodArg::Levy => fdi_fit::Method::Levy,
-            MethodArg::Sk => fdi_fit::Method::SanathananKoerner,
-            MethodArg::Gn => fdi_fit::Method::GaussNewton,
-        }
-    }
-}
-
 /// Arguments of `fdi fresp fit`.
 #[derive(Debug, Args)]
 pub(crate) struct FrespFitArgs {
@@ -257,8 +175,8 @@ pub(crate) struct FrespFitArgs {
     #[arg(long, value_name = "Z", default_value_t = 0)]
     pub(crate) zeros_at_origin: usize,
     /// Estimation method.
-    #[arg(long, value_enum, default_value_t = MethodArg::Sk)]
-    pub(crate) method: MethodArg,
+    #[arg(long, value_parser = choice::parser::<Method>(), default_value = "sk")]
+    pub(crate) method: Method,
     /// Iteration limit of the SK iteration.
     #[arg(long, value_name = "K", default_value_t = 20)]
     pub(crate) iterations: usize,

@@ -7,7 +7,9 @@
 mod args;
 mod commands;
 mod error;
+mod options;
 mod output;
+mod render;
 mod report;
 
 use std::process::ExitCode;

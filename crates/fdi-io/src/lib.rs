@@ -1,6 +1,8 @@
 //! Readers of hydrodynamic-code output and writers of radiation models.
 //!
-//! Builds on fdi-radiation for the model types it writes; every reader produces one
+//! Builds on fdi-radiation: [`HydroDatabase::to_matrix_data`] hands a database to its pipeline and
+//! [`model::ModelFile::from_identification`] turns the result into the model file; [`config`] is the
+//! fit configuration (TOML, and the options a model file records) and its typed plan. Every reader produces one
 //! [`HydroDatabase`] (dimensional SI, ascending frequencies, `(force, motion)` index order,
 //! the producing code's axes). Errors are [`ReadError`]s that name the file and the line.
 //!
@@ -51,7 +53,9 @@
 //!   (axes and the transformation of rigid-body matrices).
 
 mod atomic;
+mod bridge;
 pub mod capytaine;
+pub mod config;
 pub mod convention;
 pub mod csv;
 pub mod database;

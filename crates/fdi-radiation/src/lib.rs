@@ -80,6 +80,7 @@ mod model;
 mod nnls;
 mod options;
 pub mod passivity;
+pub mod pipeline;
 mod statespace;
 mod structured;
 pub mod time;

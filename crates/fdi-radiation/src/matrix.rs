@@ -278,12 +278,18 @@ pub fn identify_matrix_with_progress(
             });
         }
     }
+    // One table lookup per coupling (the last override of a coupling wins): a linear search
+    // over n² overrides for each of the n² couplings would cost n⁴.
+    let mut table: Vec<Option<&CouplingOverride>> = vec![None; n * n];
+    for o in &options.overrides {
+        table[o.i * n + o.k] = Some(o);
+    }
     let mut zero_couplings = Vec::new();
     let mut skipped = Vec::new();
     let mut jobs = Vec::new();
     for i in 0..n {
         for k in 0..n {
-            let ov = options.overrides.iter().rev().find(|o| o.i == i && o.k == k);
+            let ov = table[i * n + k];
             if ov.is_some_and(|o| o.skip) {
                 skipped.push((i, k));
             } else if !data.has_data(i, k) {

@@ -13,7 +13,7 @@ use crate::output;
 
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
-    let db = super::read_database(&args.input, &args.read)?;
+    let db = super::read_database(&args.input, &crate::options::read_options(&args.read))?;
     let json = fdi_io::neutral::to_json(&db);
     let to_stdout = args.output.as_os_str() == "-";
     let file = args.input.display();

@@ -9,8 +9,12 @@ use std::path::Path;
 use anyhow::Context;
 use fdi_io::model::{SourceInfo, sha256_hex};
 
-use super::fit::{FitConfig, Outputs, execute};
-use crate::args::{DemoArgs, PassivityArg};
+use fdi_io::config::FitConfig;
+use fdi_radiation::PassivityMode;
+
+use super::fit::execute;
+use crate::args::DemoArgs;
+use crate::options::Outputs;
 use crate::output;
 
 /// The embedded Capytaine NetCDF-3 file.
@@ -29,7 +33,7 @@ pub(crate) fn run(args: &DemoArgs) -> anyhow::Result<()> {
         format: "capytaine".into(),
         sha256: sha256_hex(DEMO_NC),
     };
-    let config = FitConfig { passivity: Some(PassivityArg::Enforce), ..FitConfig::default() };
+    let config = FitConfig { passivity: Some(PassivityMode::Enforce), ..FitConfig::default() };
     let outputs = Outputs {
         model: Some(dir.join("model.json")),
         report: Some(dir.join("report.html")),

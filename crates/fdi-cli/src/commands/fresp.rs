@@ -36,7 +36,7 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     }
     let mut options = FitOptions::new(args.num, args.den);
     options.zeros_at_origin = args.zeros_at_origin;
-    options.method = args.method.to_method();
+    options.method = args.method;
     options.max_iterations = args.iterations;
     options.stability = if args.stable { Stability::Enforce } else { Stability::Ignore };
     let result = fdi_fit::fit(&data, &options).context("fit failed")?;

@@ -41,7 +41,7 @@ const SYMMETRY_TOLERANCE: f64 = 1e-2;
 
 /// Runs `fdi inspect`.
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let db = super::read_database(&args.input, &args.read)?;
+    let db = super::read_database(&args.input, &crate::options::read_options(&args.read))?;
     let reader = reader_format(&args.input, &args.read, &db);
     let report = Inspection::new(&db, &args.input, reader, &args.read);
     if args.json {
@@ -54,7 +54,7 @@ pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
 /// The reader that read `path`: the `--format` given, else what detection picks (as
 /// [`fdi_io::read`] does), else the format the database records.
 pub(crate) fn reader_format(path: &Path, args: &ReadArgs, db: &HydroDatabase) -> Format {
-    if let Some(f) = args.format.and_then(|f| f.to_format()) {
+    if let Some(f) = args.format.and_then(|f| f.0) {
         return f;
     }
     let mut head = Vec::new();

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use anyhow::Context;
 
-use crate::args::{Cli, Command, FrespCommand, ReadArgs};
+use crate::args::{Cli, Command, FrespCommand};
 use crate::error::usage;
 
 /// Runs the parsed command.
@@ -25,34 +25,22 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Reads a hydrodynamic database as `args` say; a missing file is a usage error (exit 2), a
+/// Reads a hydrodynamic database with `options`; a missing file is a usage error (exit 2), a
 /// file that cannot be read or parsed a data error (exit 1).
-pub(crate) fn read_database(path: &Path, args: &ReadArgs) -> anyhow::Result<fdi_io::HydroDatabase> {
+pub(crate) fn read_database(
+    path: &Path,
+    options: &fdi_io::ReadOptions,
+) -> anyhow::Result<fdi_io::HydroDatabase> {
     if !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
-    let options = read_options(args);
-    fdi_io::read(path, &options).map_err(|e| {
+    fdi_io::read(path, options).map_err(|e| {
         if matches!(e.kind, fdi_io::ReadErrorKind::UnknownFormat(_)) {
             usage(e.to_string())
         } else {
             e.into()
         }
     })
-}
-
-/// The reader options `args` describe.
-pub(crate) fn read_options(args: &ReadArgs) -> fdi_io::ReadOptions {
-    let mut options = fdi_io::ReadOptions {
-        format: args.format.and_then(|f| f.to_format()),
-        ..Default::default()
-    };
-    if let Some(rho) = args.rho {
-        options.rho = rho;
-    }
-    options.ulen = args.ulen;
-    options.speed = args.speed;
-    options
 }
 
 /// Adds the path to an error from writing an output file.

@@ -1,0 +1,105 @@
+//! The report's view of a fit: the library's numbers ([`Diagnostics`]) and the model file's
+//! verdicts copied into the plain data the HTML renderer takes. No numerics here.
+
+use fdi_io::config::FitConfig;
+use fdi_io::model::ModelFile;
+use fdi_radiation::pipeline::{Diagnostics, Identification, Removal};
+
+use crate::report::{CouplingReport, ReportData};
+
+/// The report of `model`, fitted as `identification` says, with `diagnostics` of it.
+pub(super) fn view(
+    model: &ModelFile,
+    identification: &Identification,
+    diagnostics: &Diagnostics,
+    config: &FitConfig,
+    notes: Vec<String>,
+) -> ReportData {
+    let couplings = diagnostics
+        .couplings
+        .iter()
+        .filter_map(|d| {
+            let m = identification.matrix.model(d.i, d.k)?;
+            let rec = &d.reconstruction;
+            Some(CouplingReport {
+                i: d.i + 1,
+                k: d.k + 1,
+                order: m.order,
+                method: m.fit_report.method.name().to_string(),
+                a_inf: m.a_inf,
+                a_inf_estimated: m.a_inf_estimated,
+                r2_a: m.r2_a,
+                r2_b: m.r2_b,
+                stable: m.stable,
+                passive: m.passivity.as_ref().map(|p| p.passive),
+                negative_bands: m
+                    .passivity
+                    .as_ref()
+                    .map(|p| p.negative_bands.clone())
+                    .unwrap_or_default(),
+                k_data: d.kernel_data.iter().map(|k| (k.re, k.im)).collect(),
+                added_mass: d.added_mass.clone(),
+                damping: d.damping.clone(),
+                omega: d.omega.clone(),
+                dropped: d
+                    .removed
+                    .iter()
+                    .map(|r| (r.omega, r.added_mass, r.damping, r.reason.to_string()))
+                    .collect(),
+                a_hat: rec.added_mass.clone(),
+                b_hat: rec.damping.clone(),
+                k_hat: rec.kernel.iter().map(|k| (k.re, k.im)).collect(),
+                model_omega: rec.omega.clone(),
+                order_scan: m
+                    .order_scan
+                    .iter()
+                    .map(|e| (e.order, e.r2_a, e.r2_b, e.stable, e.passive))
+                    .collect(),
+                time: d.impulse.t.clone(),
+                k_t_data: d.impulse.from_data.clone(),
+                k_t_model: d.impulse.from_model.clone(),
+                k_t_rel_diff: d.impulse.normalized_difference,
+                poles: m.poles.iter().map(|p| (p.re, p.im)).collect(),
+            })
+        })
+        .collect();
+    let mut options_summary: Vec<(String, String)> = Vec::new();
+    if let serde_json::Value::Object(map) = &model.options {
+        for (key, value) in map {
+            if key == "drop" || key == "auto_clean" {
+                continue;
+            }
+            options_summary.push((key.clone(), value.to_string()));
+        }
+    }
+    let cleaned = identification
+        .jobs
+        .iter()
+        .flat_map(|j| &j.samples.removed)
+        .filter(|r| matches!(r.1, Removal::WildPoint(_)))
+        .count();
+    options_summary.push((
+        "auto_clean".into(),
+        if cleaned > 0 {
+            format!("{cleaned} wild points removed (recorded as explicit drops)")
+        } else {
+            "off".into()
+        },
+    ));
+    options_summary.push(("dropped samples".into(), config.drop.len().to_string()));
+    ReportData {
+        title: format!("fdi radiation models of {}", model.source.file),
+        source: format!(
+            "{} ({}), sha256 {}",
+            model.source.file, model.source.format, model.source.sha256
+        ),
+        options_summary,
+        r2_threshold: config.r2.unwrap_or(0.99),
+        couplings,
+        mimo_min_eig: diagnostics
+            .mimo
+            .as_ref()
+            .map(|p| p.omega.iter().copied().zip(p.min_eigenvalue.iter().copied()).collect()),
+        notes,
+    }
+}

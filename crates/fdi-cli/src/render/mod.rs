@@ -1,0 +1,3 @@
+//! Everything fdi shows a person: the fit table and notes.
+
+pub(crate) mod table;

@@ -1,0 +1,110 @@
+//! The summary `fdi fit` prints: one line per coupling, then the notes.
+
+use std::fmt::Write as _;
+
+use fdi_io::HydroDatabase;
+use fdi_io::model::ModelFile;
+use fdi_radiation::PassivityMode;
+use fdi_radiation::pipeline::{self, Identification, Note, Plan};
+
+/// A 1-based `i-k` list of zero-based couplings.
+fn names(couplings: &[(usize, usize)]) -> String {
+    let names: Vec<String> = couplings.iter().map(|(i, k)| format!("{}-{}", i + 1, k + 1)).collect();
+    names.join(", ")
+}
+
+/// The text of a note on a fit of `file` as `plan` asked.
+pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
+    match note {
+        Note::SolverNoise { couplings } => {
+            let what = if couplings.len() == 1 {
+                "1 coupling was".to_string()
+            } else {
+                format!("{} couplings were", couplings.len())
+            };
+            format!(
+                "{what} left out as solver noise, below {:e} of their diagonals or {:e} of the largest coefficient (name them in --couplings to fit them): {}",
+                pipeline::NEGLIGIBLE_PAIR,
+                pipeline::NEGLIGIBLE_GLOBAL,
+                names(couplings)
+            )
+        }
+        Note::AInfEstimated => {
+            format!("{file} has no A∞: it is estimated jointly with K(s) for every coupling")
+        }
+        Note::ZeroCoupling { i, k } => {
+            format!("coupling {}-{} is zero at every frequency and was skipped", i + 1, k + 1)
+        }
+        Note::NotPassive { couplings } => {
+            debug_assert_eq!(plan.passivity, PassivityMode::Check);
+            format!(
+                "{} of the diagonal models are not passive (Re K(jω) < 0 at some ω): {}; --passivity enforce makes them passive, --passivity select takes the lowest order that is",
+                couplings.len(),
+                names(couplings)
+            )
+        }
+    }
+}
+
+/// The human-readable summary: one line per coupling, the totals, the notes.
+pub(crate) fn fit(
+    model: &ModelFile,
+    identification: &Identification,
+    db: &HydroDatabase,
+    seconds: f64,
+    notes: &[String],
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: {} format, {} DOFs, {} frequencies {:.4} .. {:.4} rad/s",
+        model.source.file,
+        model.source.format,
+        db.n_dofs(),
+        db.n_freqs(),
+        db.omega[0],
+        db.omega[db.n_freqs() - 1]
+    );
+    let _ = writeln!(
+        s,
+        "{:>5} {:>5} {:>8} {:>8} {:>6} {:>7} {:>12} {:>8}",
+        "i-k", "order", "R2_A", "R2_B", "stable", "passive", "A_inf", "dropped"
+    );
+    for c in &model.couplings {
+        let dropped =
+            identification.job(c.i - 1, c.k - 1).map(|j| j.samples.removed.len()).unwrap_or(0);
+        let passive = match c.passive {
+            Some(true) => "yes",
+            Some(false) => "NO",
+            None => "-",
+        };
+        let _ = writeln!(
+            s,
+            "{:>5} {:>5} {:>8.4} {:>8.4} {:>6} {:>7} {:>12.4e}{} {:>7}",
+            format!("{}-{}", c.i, c.k),
+            c.order,
+            c.r2_a,
+            c.r2_b,
+            if c.stable { "yes" } else { "NO" },
+            passive,
+            c.ainf,
+            if c.ainf_estimated { "*" } else { " " },
+            dropped
+        );
+    }
+    if model.couplings.iter().any(|c| c.ainf_estimated) {
+        let _ = writeln!(s, "* A_inf estimated from the data");
+    }
+    let states = model.state_space.as_ref().map(|ss| ss.n_states).unwrap_or(0);
+    let _ = writeln!(
+        s,
+        "{} couplings identified in {:.1} ms; {} states in the assembled model",
+        model.couplings.len(),
+        seconds * 1e3,
+        states
+    );
+    for n in notes {
+        let _ = writeln!(s, "note: {n}");
+    }
+    s
+}

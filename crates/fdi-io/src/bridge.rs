@@ -1,0 +1,122 @@
+//! The one place where fdi-io's file-side types meet fdi-radiation's: a [`HydroDatabase`] as
+//! the radiation crate's [`MatrixData`], and an [`Identification`] as a [`ModelFile`].
+//!
+//! Both sides store a coupling's samples contiguously, `(i * n + k) * n_freqs + f` with
+//! zero-based `(i, k)` = (force, motion), and A∞ row-major `i * n + k`; the conversions rely on
+//! that layout, and the tests in `bridge/tests.rs` check it coupling by coupling. The model file
+//! is 1-based with descending coefficients (`docs/model-file.md`); the conversion to it is here
+//! and nowhere else.
+
+use fdi_radiation::pipeline::Identification;
+use fdi_radiation::{MatrixData, RadiationError};
+
+use crate::HydroDatabase;
+use crate::model::{
+    CouplingModel, CouplingStates, ModelFile, OrderScanEntry, SourceInfo, StateSpaceFile,
+};
+
+#[cfg(test)]
+mod tests;
+
+impl HydroDatabase {
+    /// The added mass, damping and (when the file has it) A∞ of every coupling, for
+    /// [`fdi_radiation::pipeline::run`]; which couplings the file declares is
+    /// [`HydroDatabase::has_data`], passed to the pipeline beside it.
+    ///
+    /// # Errors
+    ///
+    /// [`RadiationError`] when the database breaks the rules its readers guarantee (no DOFs,
+    /// inconsistent lengths, non-finite values, frequencies not positive and increasing).
+    pub fn to_matrix_data(&self) -> Result<MatrixData, RadiationError> {
+        MatrixData::new(
+            self.n_dofs(),
+            self.omega.clone(),
+            self.added_mass.values.clone(),
+            self.damping.values.clone(),
+            self.a_inf.as_ref().map(|m| m.values.clone()),
+        )
+    }
+}
+
+impl ModelFile {
+    /// The model file of `identification`: one entry per identified coupling (1-based indices,
+    /// descending coefficients, the removed frequencies from its sample set) and the assembled
+    /// state space. `options` is the configuration that reproduces the fit; `dofs` the input's
+    /// DOF labels. Check the result with [`ModelFile::validate`] before writing it.
+    pub fn from_identification(
+        fdi_version: &str,
+        source: SourceInfo,
+        options: serde_json::Value,
+        dofs: Vec<String>,
+        identification: &Identification,
+    ) -> Self {
+        let mut file = ModelFile::new(fdi_version, source, options, dofs);
+        let omega = &identification.omega;
+        for c in &identification.matrix.couplings {
+            let m = &c.model;
+            let removed =
+                identification.job(c.i, c.k).map(|j| j.samples.removed.as_slice()).unwrap_or(&[]);
+            file.couplings.push(CouplingModel {
+                i: c.i + 1,
+                k: c.k + 1,
+                order: m.order,
+                method: m.fit_report.method.name().to_string(),
+                ainf: m.a_inf,
+                ainf_estimated: m.a_inf_estimated,
+                num: m.kernel.num.padded(m.order).iter().rev().copied().collect(),
+                den: m.kernel.den.to_descending(),
+                poles: m.poles.iter().map(|p| [p.re, p.im]).collect(),
+                r2_a: m.r2_a,
+                r2_b: m.r2_b,
+                stable: m.stable,
+                passive: m.passivity.as_ref().map(|p| p.passive),
+                dropped: removed.iter().map(|r| omega[r.0]).collect(),
+                order_scan: m
+                    .order_scan
+                    .iter()
+                    .map(|e| OrderScanEntry {
+                        order: e.order,
+                        r2_a: e.r2_a,
+                        r2_b: e.r2_b,
+                        stable: e.stable,
+                        passive: e.passive,
+                    })
+                    .collect(),
+                negative_bands: m
+                    .passivity
+                    .as_ref()
+                    .map(|p| {
+                        p.negative_bands
+                            .iter()
+                            .map(|b| (b.0, b.1.is_finite().then_some(b.1)))
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+                rms_rel_error: Some(m.fit_report.rms_rel_error),
+                n_points: Some(m.n_freqs),
+            });
+        }
+        let ss = identification.matrix.to_state_space();
+        let sys = &ss.system;
+        let rows = |v: &[f64], r: usize, c: usize| {
+            (0..r).map(|i| v[i * c..(i + 1) * c].to_vec()).collect::<Vec<_>>()
+        };
+        file.state_space = Some(StateSpaceFile {
+            a: rows(&sys.a, sys.n_states, sys.n_states),
+            b: rows(&sys.b, sys.n_states, sys.n_inputs),
+            c: rows(&sys.c, sys.n_outputs, sys.n_states),
+            n_states: sys.n_states,
+            states_per_coupling: ss
+                .blocks
+                .iter()
+                .map(|b| CouplingStates {
+                    i: b.i + 1,
+                    k: b.k + 1,
+                    start: b.offset,
+                    n_states: b.n_states,
+                })
+                .collect(),
+        });
+        file
+    }
+}

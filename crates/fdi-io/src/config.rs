@@ -1,0 +1,400 @@
+//! The fit configuration: a TOML file, the `options` a model file records, and the typed
+//! [`Plan`] of fdi-radiation's pipeline it becomes.
+//!
+//! [`FitConfig`] holds every choice of a fit with the spelling users write (`"3-3"`,
+//! `"3-3@2.51"`, `"*@2.51"`, 1-based); fields left out take the defaults of `fdi fit --help`.
+//! A model file written by `fdi fit` records the merged configuration, with the wild points
+//! found turned into explicit drops ([`FitConfig::record_cleaning`]), so reading its options
+//! back ([`FitConfig::load`]) reproduces the fit without rerunning the detector.
+//! [`FitConfig::to_plan`] checks what can be checked without the data (names of couplings,
+//! orders, thresholds) and gives the [`Plan`]; the pipeline checks the rest against the data.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use fdi_radiation::pipeline::{
+    AInf, CouplingRequest, DropRequest, OrderRequest, Plan, Selection,
+};
+use fdi_radiation::{Method, OrderRule, PassivityMode};
+use serde::{Deserialize, Serialize};
+
+use crate::database::Format;
+use crate::error::ReadError;
+use crate::read::ReadOptions;
+
+#[cfg(test)]
+mod tests;
+
+/// Every choice of a fit, as a TOML configuration file holds it and as the model file records it.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitConfig {
+    /// Input format.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub format: Option<Format>,
+    /// Water density for nondimensional formats, kg/m³.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rho: Option<f64>,
+    /// WAMIT length scale, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ulen: Option<f64>,
+    /// Forward speed, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed: Option<f64>,
+    /// A∞ `given` or `estimate`.
+    #[serde(default, with = "choice", skip_serializing_if = "Option::is_none")]
+    pub ainf: Option<AInf>,
+    /// `all`, `diag` or `3-3,5-3`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub couplings: Option<String>,
+    /// Largest order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_order: Option<usize>,
+    /// R² threshold.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub r2: Option<f64>,
+    /// Order rule, `both` or `either`.
+    #[serde(default, with = "choice", skip_serializing_if = "Option::is_none")]
+    pub order_rule: Option<OrderRule>,
+    /// Method, `levy`, `sk` or `gn`.
+    #[serde(default, with = "choice", skip_serializing_if = "Option::is_none")]
+    pub method: Option<Method>,
+    /// Lowest frequency, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wmin: Option<f64>,
+    /// Highest frequency, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wmax: Option<f64>,
+    /// Detect and remove wild points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub auto_clean: Option<bool>,
+    /// Passivity handling, `check`, `select` or `enforce`.
+    #[serde(default, with = "choice", skip_serializing_if = "Option::is_none")]
+    pub passivity: Option<PassivityMode>,
+    /// Fixed orders, `"3-3" = 4`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub orders: BTreeMap<String, usize>,
+    /// Dropped samples, `"3-3@2.51"` or `"*@2.51"`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub drop: Vec<String>,
+    /// Per-coupling settings, keyed `"5-3"`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub coupling: BTreeMap<String, CouplingConfig>,
+}
+
+/// Settings of one coupling in a configuration file.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingConfig {
+    /// Lowest frequency, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wmin: Option<f64>,
+    /// Highest frequency, rad/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wmax: Option<f64>,
+    /// Fixed order.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order: Option<usize>,
+    /// Frequencies to drop, rad/s.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub drop: Vec<f64>,
+}
+
+/// What is wrong with a configuration.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The configuration file does not exist.
+    #[error("{}: no such file", .0.display())]
+    Missing(PathBuf),
+    /// The TOML text does not parse or has unknown keys.
+    #[error("{}: {message}", path.display())]
+    Toml {
+        /// The file.
+        path: PathBuf,
+        /// What the TOML parser said.
+        message: String,
+    },
+    /// The file could not be read, or a model file given as configuration is invalid.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// A model file's options are not a fit configuration.
+    #[error("{}: the model file's options are not a fit configuration: {message}", path.display())]
+    NotAConfig {
+        /// The file.
+        path: PathBuf,
+        /// What did not match.
+        message: String,
+    },
+    /// A coupling name is not `i-k`.
+    #[error("invalid coupling `{0}`: expected `i-k` with 1-based DOF numbers, e.g. 3-5")]
+    InvalidCoupling(String),
+    /// A coupling is outside the matrix.
+    #[error("coupling {i}-{k} is out of range: the file has DOFs 1..{n_dofs}")]
+    CouplingOutOfRange {
+        /// Force DOF as written, 1-based.
+        i: usize,
+        /// Motion DOF as written, 1-based.
+        k: usize,
+        /// Number of DOFs of the data.
+        n_dofs: usize,
+    },
+    /// An order is not a number >= 2.
+    #[error("invalid order `{0}`: expected `i-k=N` with N >= 2")]
+    InvalidOrder(String),
+    /// A drop is not `i-k@omega` or `*@omega`.
+    #[error("invalid --drop `{0}`: expected `i-k@omega` or `*@omega`")]
+    InvalidDrop(String),
+    /// A drop's frequency is not a number.
+    #[error("invalid --drop `{drop}`: `{omega}` is not a frequency")]
+    InvalidDropFrequency {
+        /// The drop as written.
+        drop: String,
+        /// Its frequency part.
+        omega: String,
+    },
+    /// The largest order is below the smallest radiation model.
+    #[error("--max-order {0}: the smallest radiation model has order 2")]
+    MaxOrder(usize),
+    /// The R² threshold is not in (0, 1].
+    #[error("--r2 {0}: expected a threshold in (0, 1]")]
+    R2(f64),
+}
+
+impl FitConfig {
+    /// Reads a configuration: TOML, or the `options` of a model file written by `fdi fit` (JSON
+    /// or MessagePack, by extension), which reproduces that fit.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::Missing`], [`ConfigError::Toml`], [`ConfigError::Read`] or
+    /// [`ConfigError::NotAConfig`].
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        if !path.exists() {
+            return Err(ConfigError::Missing(path.to_path_buf()));
+        }
+        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+        if matches!(ext.as_deref(), Some("json" | "msgpack" | "mpk")) {
+            let model = crate::model::read_model(path)?;
+            return serde_json::from_value(model.options).map_err(|e| ConfigError::NotAConfig {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| ReadError::io(path, &e))?;
+        toml::from_str(&text).map_err(|e| ConfigError::Toml {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })
+    }
+
+    /// The reader options of this configuration.
+    pub fn read_options(&self) -> ReadOptions {
+        let mut options = ReadOptions { format: self.format, ..ReadOptions::default() };
+        if let Some(rho) = self.rho {
+            options.rho = rho;
+        }
+        options.ulen = self.ulen;
+        options.speed = self.speed;
+        options
+    }
+
+    /// The pipeline's plan for data of `n_dofs` DOFs.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError`] for a coupling name that does not parse or is out of range, an order
+    /// below 2, a drop that does not parse, `max_order` below 2 or `r2` outside (0, 1].
+    pub fn to_plan(&self, n_dofs: usize) -> Result<Plan, ConfigError> {
+        let mut plan = Plan::default();
+        plan.selection = match self.couplings.as_deref().unwrap_or("all").trim() {
+            "all" => Selection::All,
+            "diag" => Selection::Diagonal,
+            list => Selection::List(
+                list.split(',')
+                    .map(|c| parse_coupling(c.trim(), n_dofs))
+                    .collect::<Result<_, _>>()?,
+            ),
+        };
+        plan.a_inf = self.ainf.unwrap_or_default();
+        let options = &mut plan.options;
+        options.method = self.method.unwrap_or(Method::SanathananKoerner);
+        if let Some(m) = self.max_order {
+            if m < 2 {
+                return Err(ConfigError::MaxOrder(m));
+            }
+            options.max_order = m;
+        }
+        if let Some(r2) = self.r2 {
+            if !(r2 > 0.0 && r2 <= 1.0) {
+                return Err(ConfigError::R2(r2));
+            }
+            options.r2_threshold = r2;
+        }
+        options.order_rule = self.order_rule.unwrap_or_default();
+        plan.passivity = self.passivity.unwrap_or(PassivityMode::Check);
+        plan.wmin = self.wmin;
+        plan.wmax = self.wmax;
+        for (c, &order) in &self.orders {
+            let coupling = parse_coupling(c, n_dofs)?;
+            if order < 2 {
+                return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
+            }
+            plan.orders.push(OrderRequest { coupling, order, label: format!("--order {c}={order}") });
+        }
+        for (c, cc) in &self.coupling {
+            let coupling = parse_coupling(c, n_dofs)?;
+            if let Some(order) = cc.order.filter(|&o| o < 2) {
+                return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
+            }
+            plan.couplings.push(CouplingRequest {
+                coupling,
+                wmin: cc.wmin,
+                wmax: cc.wmax,
+                order: cc.order,
+                drops: cc.drop.clone(),
+                label: format!("[coupling.\"{c}\"]"),
+            });
+        }
+        for d in &self.drop {
+            let (c, w) = d.split_once('@').ok_or_else(|| ConfigError::InvalidDrop(d.clone()))?;
+            let omega: f64 = w.trim().parse().map_err(|_| ConfigError::InvalidDropFrequency {
+                drop: d.clone(),
+                omega: w.to_string(),
+            })?;
+            let coupling =
+                if c.trim() == "*" { None } else { Some(parse_coupling(c.trim(), n_dofs)?) };
+            plan.drops.push(DropRequest { coupling, omega, label: format!("--drop {d}") });
+        }
+        plan.auto_clean = self.auto_clean == Some(true);
+        Ok(plan)
+    }
+
+    /// Records the wild points that cleaning removed as explicit drops and switches cleaning
+    /// off, so that this configuration reproduces `identification` without the detector.
+    pub fn record_cleaning(&mut self, identification: &fdi_radiation::pipeline::Identification) {
+        if self.auto_clean != Some(true) {
+            return;
+        }
+        for (i, k, w) in identification.wild_points() {
+            self.drop.push(format!("{}-{}@{}", i + 1, k + 1, w));
+        }
+        self.auto_clean = Some(false);
+    }
+}
+
+/// Parses a 1-based `i-k` into 0-based indices within `n_dofs`.
+///
+/// # Errors
+///
+/// [`ConfigError::InvalidCoupling`] or [`ConfigError::CouplingOutOfRange`].
+pub fn parse_coupling(s: &str, n_dofs: usize) -> Result<(usize, usize), ConfigError> {
+    let parsed = s.split_once('-').and_then(|(a, b)| {
+        Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
+    });
+    match parsed {
+        Some((i, k)) if (1..=n_dofs).contains(&i) && (1..=n_dofs).contains(&k) => {
+            Ok((i - 1, k - 1))
+        }
+        Some((i, k)) => Err(ConfigError::CouplingOutOfRange { i, k, n_dofs }),
+        None => Err(ConfigError::InvalidCoupling(s.to_string())),
+    }
+}
+
+/// A library enum that configurations and the command line name by a lowercase word: the one
+/// list of its words and their help, so that the CLI's value parsers, the TOML keys and the
+/// model file's `options` agree, and a new variant is added in one place.
+pub trait Choice: Copy + Sized + Send + Sync + 'static {
+    /// The values a user can name, in the order documented.
+    const ALL: &'static [Self];
+    /// The word of `self`.
+    fn word(self) -> &'static str;
+    /// One line of help on `self`.
+    fn help(self) -> &'static str;
+    /// The value of a word (exact, lowercase).
+    fn from_word(word: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|v| v.word() == word)
+    }
+}
+
+macro_rules! choice {
+    ($t:ty { $($v:path => $w:literal: $h:literal),* $(,)? }) => {
+        impl Choice for $t {
+            const ALL: &'static [Self] = &[$($v),*];
+            fn word(self) -> &'static str {
+                match self {
+                    $($v => $w,)*
+                    #[allow(unreachable_patterns)]
+                    _ => "unknown",
+                }
+            }
+            fn help(self) -> &'static str {
+                match self {
+                    $($v => $h,)*
+                    #[allow(unreachable_patterns)]
+                    _ => "",
+                }
+            }
+        }
+    };
+}
+
+choice!(Format {
+    Format::Wamit => "wamit": "WAMIT `.1` (with `.out`/`.cfg` beside it)",
+    Format::Veres => "veres": "ShipX/VERES `.re7`",
+    Format::Nemoh => "nemoh": "Nemoh `RadiationCoefficients.tec`",
+    Format::Capytaine => "capytaine": "Capytaine NetCDF `.nc`",
+    Format::Csv => "csv": "fdi's CSV layout (docs/hydro-db-csv.md)",
+    Format::Json => "json": "fdi's tool-neutral JSON (docs/hydro-db-json.md)",
+});
+choice!(AInf {
+    AInf::Given => "given": "Use the file's infinite-frequency added mass (WA)",
+    AInf::Estimate => "estimate": "Estimate A∞ from the data (NA), as for strip-theory codes",
+});
+choice!(OrderRule {
+    OrderRule::Both => "both": "Both R² of A and B must reach the threshold (default)",
+    OrderRule::Either => "either": "Either R² reaching it suffices (the original toolbox's loop)",
+});
+choice!(Method {
+    Method::Levy => "levy": "Levy's linearised least squares (one solve)",
+    Method::SanathananKoerner => "sk": "Sanathanan–Koerner iteration (default)",
+    Method::GaussNewton => "gn": "Gauss–Newton / Levenberg–Marquardt on the output error, started from SK",
+});
+choice!(PassivityMode {
+    PassivityMode::Check => "check": "Exact test of every diagonal model, reported",
+    PassivityMode::Select => "select": "The lowest order meeting R² that is also passive",
+    PassivityMode::Enforce => "enforce": "Make non-passive diagonal models passive with the least loss of accuracy",
+});
+
+/// Serde of an optional [`Choice`] as its word.
+mod choice {
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    use super::Choice;
+
+    pub(super) fn serialize<S: Serializer, T: Choice>(
+        value: &Option<T>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        match value {
+            Some(v) => serializer.serialize_str(v.word()),
+            None => serializer.serialize_none(),
+        }
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>, T: Choice>(
+        deserializer: D,
+    ) -> Result<Option<T>, D::Error> {
+        let word = String::deserialize(deserializer)?;
+        T::from_word(&word).map(Some).ok_or_else(|| {
+            // serde's own wording for an unknown enum variant.
+            let names: Vec<String> = T::ALL.iter().map(|v| format!("`{}`", v.word())).collect();
+            let expected = match names.as_slice() {
+                [one] => one.clone(),
+                [a, b] => format!("{a} or {b}"),
+                _ => format!("one of {}", names.join(", ")),
+            };
+            D::Error::custom(format!("unknown variant `{word}`, expected {expected}"))
+        })
+    }
+}

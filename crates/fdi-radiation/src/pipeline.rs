@@ -1,0 +1,618 @@
+//! The whole job on one matrix of data: which couplings to fit, which samples each one uses
+//! and why, the identification, the notes a user must see, and the numbers a report plots.
+//!
+//! A [`Plan`] says what was asked, already typed (couplings zero-based, frequencies in rad/s);
+//! [`run`] resolves it against a [`MatrixData`]:
+//!
+//! 1. **selection**: `all` and `diag` take the couplings the data declare and that carry a
+//!    nonzero value, leaving out solver noise (`survey::solver_noise`); a list is taken as
+//!    given, each coupling checked to have data;
+//! 2. **A∞**: given when the data have it, else estimated jointly with K(s) (NA);
+//! 3. **samples**: per coupling one [`SampleSet`], the frequency range and every removed
+//!    sample with its [`Removal`] reason (a drop asked for, or a wild point found by
+//!    [`clean::detect_wild_points`] when the plan asks for cleaning);
+//! 4. **identification** of every selected coupling by [`identify_matrix`] with exactly those
+//!    samples;
+//! 5. **notes**: what the user must be told although nothing failed ([`Note`]).
+//!
+//! The [`Identification`] it returns is the one record of what was fitted to what: the model
+//! file, the summary table and the report read its [`SampleSet`]s and never re-derive them.
+//! [`diagnostics`] computes the numbers the report plots (reconstruction over an extended
+//! range, K(t) from the data against the model's impulse response, the whole-matrix passivity
+//! margin on a grid).
+
+use std::fmt;
+
+use crate::clean::{self, CleanOptions, WildReason};
+use crate::{
+    CouplingFailure, CouplingOverride, MatrixData, MatrixModel, MatrixOptions, PassivityMode,
+    RadiationError, RadiationModel, RadiationOptions, identify_matrix_with_progress,
+};
+
+mod diagnostics;
+pub mod noise_rule;
+#[cfg(test)]
+mod tests;
+
+pub use diagnostics::{CouplingDiagnostics, Diagnostics, RemovedSample, diagnostics};
+pub use noise_rule::{NEGLIGIBLE_GLOBAL, NEGLIGIBLE_PAIR};
+
+/// Which couplings a [`Plan`] fits.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub enum Selection {
+    /// Every coupling with data, solver noise left out.
+    #[default]
+    All,
+    /// The diagonal couplings with data, solver noise left out.
+    Diagonal,
+    /// These couplings `(i, k)`, zero-based, in this order; each must have data.
+    List(Vec<(usize, usize)>),
+}
+
+/// Where the infinite-frequency added mass comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum AInf {
+    /// From the data when they have it, else estimated.
+    #[default]
+    Auto,
+    /// From the data; an error when they have none ("WA").
+    Given,
+    /// Estimated jointly with K(s) even when the data have it ("NA").
+    Estimate,
+}
+
+impl AInf {
+    /// The choices a user can name, in the order they are documented.
+    pub const USER: [AInf; 2] = [AInf::Given, AInf::Estimate];
+
+    /// Lowercase name (`given`, `estimate`; `auto` for the default).
+    pub fn name(self) -> &'static str {
+        match self {
+            AInf::Auto => "auto",
+            AInf::Given => "given",
+            AInf::Estimate => "estimate",
+        }
+    }
+
+    /// One line of help.
+    pub fn description(self) -> &'static str {
+        match self {
+            AInf::Auto => "Use the file's A∞ when it has one, else estimate it",
+            AInf::Given => "Use the file's infinite-frequency added mass (WA)",
+            AInf::Estimate => "Estimate A∞ from the data (NA), as for strip-theory codes",
+        }
+    }
+}
+
+impl std::str::FromStr for AInf {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [AInf::Auto, AInf::Given, AInf::Estimate]
+            .into_iter()
+            .find(|a| a.name().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| format!("unknown A∞ source `{s}`; expected `given` or `estimate`"))
+    }
+}
+
+/// A fixed order for one coupling.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrderRequest {
+    /// The coupling `(i, k)`, zero-based.
+    pub coupling: (usize, usize),
+    /// The order (>= 2).
+    pub order: usize,
+    /// How the user spelled the request, for messages (e.g. `--order 3-3=4`).
+    pub label: String,
+}
+
+/// Settings of one coupling.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CouplingRequest {
+    /// The coupling `(i, k)`, zero-based.
+    pub coupling: (usize, usize),
+    /// Lowest frequency used, rad/s (overrides [`Plan::wmin`]).
+    pub wmin: Option<f64>,
+    /// Highest frequency used, rad/s (overrides [`Plan::wmax`]).
+    pub wmax: Option<f64>,
+    /// Fixed order.
+    pub order: Option<usize>,
+    /// Frequencies to remove, rad/s (each must be within 0.5 % of a sample).
+    pub drops: Vec<f64>,
+    /// How the user spelled the settings' name, for messages (e.g. `[coupling."3-3"]`).
+    pub label: String,
+}
+
+/// A sample to remove.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DropRequest {
+    /// The coupling, or `None` for every fitted coupling.
+    pub coupling: Option<(usize, usize)>,
+    /// Frequency, rad/s: the sample within 0.5 % of it is removed.
+    pub omega: f64,
+    /// How the user spelled the request, for messages (e.g. `--drop 3-3@2.51`).
+    pub label: String,
+}
+
+/// What to do, typed and validated for its own values (a [`run`] checks it against the data).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Plan {
+    /// Which couplings (default [`Selection::All`]).
+    pub selection: Selection,
+    /// Where A∞ comes from (default [`AInf::Auto`]).
+    pub a_inf: AInf,
+    /// Options of every coupling's identification; the passivity mode of the diagonal couplings
+    /// is [`Plan::passivity`], the off-diagonal ones are never tested (an off-diagonal kernel
+    /// need not be positive real).
+    pub options: RadiationOptions,
+    /// Passivity handling of the diagonal couplings (default [`PassivityMode::Check`]).
+    pub passivity: PassivityMode,
+    /// Lowest frequency used by every coupling, rad/s.
+    pub wmin: Option<f64>,
+    /// Highest frequency used by every coupling, rad/s.
+    pub wmax: Option<f64>,
+    /// Fixed orders, applied in this order.
+    pub orders: Vec<OrderRequest>,
+    /// Per-coupling settings.
+    pub couplings: Vec<CouplingRequest>,
+    /// Samples to remove.
+    pub drops: Vec<DropRequest>,
+    /// Detect and remove wild points ([`clean::detect_wild_points`]).
+    pub auto_clean: bool,
+    /// Identify couplings in parallel (the result is the same).
+    pub parallel: bool,
+}
+
+impl Default for Plan {
+    fn default() -> Self {
+        Plan {
+            selection: Selection::All,
+            a_inf: AInf::Auto,
+            options: RadiationOptions::default(),
+            passivity: PassivityMode::Check,
+            wmin: None,
+            wmax: None,
+            orders: Vec::new(),
+            couplings: Vec::new(),
+            drops: Vec::new(),
+            auto_clean: false,
+            parallel: true,
+        }
+    }
+}
+
+/// Why a sample was removed from a coupling's fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Removal {
+    /// A drop asked for in the plan's global list ([`Plan::drops`]).
+    User,
+    /// A drop asked for in a coupling's settings ([`CouplingRequest::drops`]).
+    Configuration,
+    /// A wild point found by the detector.
+    WildPoint(WildReason),
+}
+
+impl fmt::Display for Removal {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Removal::User => f.write_str("dropped by the user"),
+            Removal::Configuration => f.write_str("dropped by the configuration"),
+            Removal::WildPoint(reason) => write!(f, "auto-clean: {reason}"),
+        }
+    }
+}
+
+/// The samples one coupling is fitted to: the frequency range and the removed samples, and
+/// from them the kept ones. Indices are into [`MatrixData::omega`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampleSet {
+    /// The frequency range asked for, rad/s (`None`: all).
+    pub range: Option<(f64, f64)>,
+    /// Removed samples, by increasing index, each once with the first reason found.
+    pub removed: Vec<(usize, Removal)>,
+    /// The samples the fit uses: in the range and not removed, increasing.
+    pub kept: Vec<usize>,
+}
+
+impl SampleSet {
+    fn new(omega: &[f64], range: Option<(f64, f64)>, mut removed: Vec<(usize, Removal)>) -> Self {
+        removed.sort_by_key(|r| r.0);
+        removed.dedup_by_key(|r| r.0);
+        let in_range = |f: usize| range.is_none_or(|(lo, hi)| omega[f] >= lo && omega[f] <= hi);
+        let kept = (0..omega.len())
+            .filter(|&f| in_range(f) && removed.binary_search_by_key(&f, |r| r.0).is_err())
+            .collect();
+        SampleSet { range, removed, kept }
+    }
+
+    /// Whether sample `f` was removed.
+    pub fn is_removed(&self, f: usize) -> bool {
+        self.removed.binary_search_by_key(&f, |r| r.0).is_ok()
+    }
+}
+
+/// One coupling of an [`Identification`]: what it was fitted to and, unless it failed, its model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CouplingJob {
+    /// Force DOF, zero-based.
+    pub i: usize,
+    /// Motion DOF, zero-based.
+    pub k: usize,
+    /// The samples used.
+    pub samples: SampleSet,
+    /// A fixed order, when one was asked for.
+    pub fixed_order: Option<usize>,
+}
+
+/// Something the user must be told about a run that succeeded.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Note {
+    /// `all` or `diag` left these couplings out as solver noise (below
+    /// `NEGLIGIBLE_PAIR` of their diagonals or `NEGLIGIBLE_GLOBAL` of the
+    /// largest coefficient).
+    SolverNoise {
+        /// The couplings, zero-based, sorted.
+        couplings: Vec<(usize, usize)>,
+    },
+    /// The data have no A∞: it was estimated for every coupling.
+    AInfEstimated,
+    /// A selected coupling is zero at every frequency and was skipped.
+    ZeroCoupling {
+        /// Force DOF, zero-based.
+        i: usize,
+        /// Motion DOF, zero-based.
+        k: usize,
+    },
+    /// Diagonal models that are not passive, when passivity was only checked.
+    NotPassive {
+        /// The diagonal couplings, zero-based, sorted.
+        couplings: Vec<(usize, usize)>,
+    },
+}
+
+/// Why a [`Plan`] could not be carried out on the data.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// A coupling named in the selection has no data.
+    #[error("coupling {}-{} has no data", i + 1, k + 1)]
+    NoData {
+        /// Force DOF, zero-based.
+        i: usize,
+        /// Motion DOF, zero-based.
+        k: usize,
+    },
+    /// A∞ was to be taken from the data, which have none.
+    #[error("the data have no infinite-frequency added mass (A∞)")]
+    NoAInf,
+    /// A request names a coupling that is not fitted.
+    #[error("{label} names coupling {}-{}, which is not among the couplings fitted", i + 1, k + 1)]
+    NotFitted {
+        /// Force DOF, zero-based.
+        i: usize,
+        /// Motion DOF, zero-based.
+        k: usize,
+        /// The request, as the user spelled it.
+        label: String,
+    },
+    /// A frequency range is empty.
+    #[error("empty frequency range {lo} .. {hi} rad/s for coupling {}-{}", i + 1, k + 1)]
+    EmptyRange {
+        /// Force DOF, zero-based.
+        i: usize,
+        /// Motion DOF, zero-based.
+        k: usize,
+        /// Lower end, rad/s.
+        lo: f64,
+        /// Upper end, rad/s.
+        hi: f64,
+    },
+    /// A drop names a frequency that is not a sample.
+    #[error("{label}: no frequency within 0.5 % of {omega} rad/s (nearest {nearest} rad/s)")]
+    NoSampleNear {
+        /// The request, as the user spelled it.
+        label: String,
+        /// The frequency asked, rad/s.
+        omega: f64,
+        /// The nearest sample, rad/s.
+        nearest: f64,
+    },
+    /// Some couplings could not be identified (the others were).
+    #[error("identification failed for {} coupling(s): {}", .0.len(), failure_list(.0))]
+    Identification(Vec<CouplingFailure>),
+    /// The identification could not start.
+    #[error(transparent)]
+    Radiation(#[from] RadiationError),
+}
+
+fn failure_list(failures: &[CouplingFailure]) -> String {
+    let list: Vec<String> =
+        failures.iter().map(|f| format!("{}-{}: {}", f.i + 1, f.k + 1, f.error)).collect();
+    list.join("; ")
+}
+
+/// The outcome of [`run`]: the models, what each was fitted to, and the notes.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Identification {
+    /// The identified couplings and their assembly.
+    pub matrix: MatrixModel,
+    /// Every selected coupling with its samples, sorted by `(i, k)`.
+    pub jobs: Vec<CouplingJob>,
+    /// Whether A∞ was estimated (for every coupling) rather than taken from the data.
+    pub a_inf_estimated: bool,
+    /// What the user must be told, in the order found.
+    pub notes: Vec<Note>,
+    /// The frequencies of the data, rad/s (what the [`SampleSet`] indices refer to).
+    pub omega: Vec<f64>,
+}
+
+impl Identification {
+    /// The job of coupling `(i, k)`, if it was selected.
+    pub fn job(&self, i: usize, k: usize) -> Option<&CouplingJob> {
+        self.jobs.binary_search_by_key(&(i, k), |j| (j.i, j.k)).ok().map(|p| &self.jobs[p])
+    }
+
+    /// The model of coupling `(i, k)` with its samples, if it was identified.
+    pub fn coupling(&self, i: usize, k: usize) -> Option<(&RadiationModel, &SampleSet)> {
+        Some((self.matrix.model(i, k)?, &self.job(i, k)?.samples))
+    }
+
+    /// The wild points removed by cleaning, as `(i, k, ω)`, in job order.
+    pub fn wild_points(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.jobs.iter().flat_map(move |j| {
+            j.samples
+                .removed
+                .iter()
+                .filter(|r| matches!(r.1, Removal::WildPoint(_)))
+                .map(move |r| (j.i, j.k, self.omega[r.0]))
+        })
+    }
+}
+
+/// Carries out `plan` on `data`; `present` says which couplings the data declare
+/// (`[i * n + k]`; what a file lists, even where its values are zero), `None` for all.
+///
+/// # Errors
+///
+/// [`PlanError`] when the plan does not fit the data (a coupling without data, a request for a
+/// coupling not fitted, a drop that is not a sample, A∞ asked but absent), or when a coupling's
+/// identification failed ([`PlanError::Identification`], naming every failure).
+pub fn run(
+    data: &MatrixData,
+    present: Option<&[bool]>,
+    plan: &Plan,
+) -> Result<Identification, PlanError> {
+    run_with_progress(data, present, plan, &|_, _| ())
+}
+
+/// As [`run`], calling `progress(done, total)` each time a coupling is identified (from the
+/// worker thread that finished it), e.g. to drive a progress bar.
+///
+/// # Errors
+///
+/// As [`run`].
+pub fn run_with_progress(
+    data: &MatrixData,
+    present: Option<&[bool]>,
+    plan: &Plan,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Identification, PlanError> {
+    let n = data.n_dofs();
+    let declared = |i: usize, k: usize| present.is_none_or(|p| p[i * n + k]);
+    let noise = noise_rule::solver_noise(data, &declared);
+    let has = |i: usize, k: usize| declared(i, k) && data.has_data(i, k);
+    let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
+    let pairs = (0..n).flat_map(|i| (0..n).map(move |k| (i, k)));
+    let mut notes = Vec::new();
+    let selected: Vec<(usize, usize)> = match &plan.selection {
+        Selection::All | Selection::Diagonal => {
+            let diag_only = plan.selection == Selection::Diagonal;
+            let candidates: Vec<(usize, usize)> =
+                pairs.filter(|&(i, k)| !diag_only || i == k).collect();
+            let left_out: Vec<(usize, usize)> =
+                candidates.iter().copied().filter(|&(i, k)| noise[i * n + k]).collect();
+            if !left_out.is_empty() {
+                notes.push(Note::SolverNoise { couplings: left_out });
+            }
+            candidates.into_iter().filter(|&(i, k)| kept(i, k)).collect()
+        }
+        Selection::List(list) => {
+            for &(i, k) in list {
+                if !has(i, k) {
+                    return Err(PlanError::NoData { i, k });
+                }
+            }
+            let mut unique = Vec::with_capacity(list.len());
+            for &c in list {
+                if !unique.contains(&c) {
+                    unique.push(c);
+                }
+            }
+            unique
+        }
+    };
+    let estimate = match plan.a_inf {
+        AInf::Estimate => true,
+        AInf::Given if data.a_inf(0, 0).is_none() => return Err(PlanError::NoAInf),
+        AInf::Given => false,
+        AInf::Auto => data.a_inf(0, 0).is_none(),
+    };
+    let mut jobs = resolve_jobs(data, plan, &selected)?;
+    if estimate && plan.a_inf == AInf::Auto {
+        notes.push(Note::AInfEstimated);
+    }
+    if plan.auto_clean {
+        for job in &mut jobs {
+            clean_job(data, job);
+        }
+    }
+
+    let mut table: Vec<Option<usize>> = vec![None; n * n];
+    for (p, j) in jobs.iter().enumerate() {
+        table[j.i * n + j.k] = Some(p);
+    }
+    let mut overrides = Vec::with_capacity(n * n);
+    for (i, k) in (0..n).flat_map(|i| (0..n).map(move |k| (i, k))) {
+        let mut o = CouplingOverride::new(i, k);
+        match table[i * n + k] {
+            None => o.skip = true,
+            Some(p) => {
+                let j = &jobs[p];
+                o.fixed_order = j.fixed_order;
+                o.drop_indices = j.samples.removed.iter().map(|r| r.0).collect();
+                o.omega_range = j.samples.range;
+            }
+        }
+        overrides.push(o);
+    }
+    let mut options = MatrixOptions::default();
+    options.diagonal = plan.options.clone();
+    options.diagonal.passivity = plan.passivity;
+    options.off_diagonal = plan.options.clone();
+    options.off_diagonal.passivity = PassivityMode::Ignore;
+    options.estimate_a_inf = estimate;
+    options.overrides = overrides;
+    options.parallel = plan.parallel;
+    let matrix = identify_matrix_with_progress(data, &options, progress)?;
+    if !matrix.failures.is_empty() {
+        return Err(PlanError::Identification(matrix.failures));
+    }
+    for &(i, k) in &matrix.zero_couplings {
+        if selected.contains(&(i, k)) {
+            notes.push(Note::ZeroCoupling { i, k });
+        }
+    }
+    let not_passive: Vec<(usize, usize)> = matrix
+        .couplings
+        .iter()
+        .filter(|c| c.i == c.k && c.model.passivity.as_ref().is_some_and(|p| !p.passive))
+        .map(|c| (c.i, c.k))
+        .collect();
+    if !not_passive.is_empty() && plan.passivity == PassivityMode::Check {
+        notes.push(Note::NotPassive { couplings: not_passive });
+    }
+    jobs.sort_by_key(|j| (j.i, j.k));
+    Ok(Identification {
+        matrix,
+        jobs,
+        a_inf_estimated: estimate,
+        notes,
+        omega: data.omega().to_vec(),
+    })
+}
+
+/// Resolves orders, ranges and drops of the selected couplings, in the order the plan lists
+/// them (so the first problem is the one reported).
+fn resolve_jobs(
+    data: &MatrixData,
+    plan: &Plan,
+    selected: &[(usize, usize)],
+) -> Result<Vec<CouplingJob>, PlanError> {
+    struct Draft {
+        i: usize,
+        k: usize,
+        range: Option<(f64, f64)>,
+        order: Option<usize>,
+        removed: Vec<(usize, Removal)>,
+    }
+    let omega = data.omega();
+    let mut drafts: Vec<Draft> = selected
+        .iter()
+        .map(|&(i, k)| Draft { i, k, range: None, order: None, removed: Vec::new() })
+        .collect();
+    let find = |drafts: &[Draft], (i, k): (usize, usize), label: &str| {
+        drafts.iter().position(|d| d.i == i && d.k == k).ok_or_else(|| PlanError::NotFitted {
+            i,
+            k,
+            label: label.to_string(),
+        })
+    };
+    for o in &plan.orders {
+        let p = find(&drafts, o.coupling, &o.label)?;
+        drafts[p].order = Some(o.order);
+    }
+    for d in &mut drafts {
+        let per = plan.couplings.iter().rev().find(|c| c.coupling == (d.i, d.k));
+        let lo = per.and_then(|c| c.wmin).or(plan.wmin);
+        let hi = per.and_then(|c| c.wmax).or(plan.wmax);
+        if lo.is_some() || hi.is_some() {
+            let (lo, hi) = (lo.unwrap_or(0.0), hi.unwrap_or(f64::INFINITY));
+            if lo >= hi {
+                return Err(PlanError::EmptyRange { i: d.i, k: d.k, lo, hi });
+            }
+            d.range = Some((lo, hi));
+        }
+    }
+    for c in &plan.couplings {
+        let p = find(&drafts, c.coupling, &c.label)?;
+        if let Some(o) = c.order {
+            drafts[p].order = Some(o);
+        }
+        for &w in &c.drops {
+            let label = format!("coupling {}-{} drop {w}", c.coupling.0 + 1, c.coupling.1 + 1);
+            let f = nearest(omega, w, &label)?;
+            drafts[p].removed.push((f, Removal::Configuration));
+        }
+    }
+    for d in &plan.drops {
+        let f = nearest(omega, d.omega, &d.label)?;
+        let targets: Vec<usize> = match d.coupling {
+            None => (0..drafts.len()).collect(),
+            Some(c) => vec![find(&drafts, c, &d.label)?],
+        };
+        for t in targets {
+            if !drafts[t].removed.iter().any(|r| r.0 == f) {
+                drafts[t].removed.push((f, Removal::User));
+            }
+        }
+    }
+    Ok(drafts
+        .into_iter()
+        .map(|d| CouplingJob {
+            i: d.i,
+            k: d.k,
+            samples: SampleSet::new(omega, d.range, d.removed),
+            fixed_order: d.order,
+        })
+        .collect())
+}
+
+/// The sample within 0.5 % of `w`.
+fn nearest(omega: &[f64], w: f64, label: &str) -> Result<usize, PlanError> {
+    let (idx, dist) = omega
+        .iter()
+        .enumerate()
+        .map(|(f, &x)| (f, (x - w).abs()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("MatrixData has at least one frequency");
+    if !(w.is_finite() && dist <= 5e-3 * w.abs()) {
+        return Err(PlanError::NoSampleNear {
+            label: label.to_string(),
+            omega: w,
+            nearest: omega[idx],
+        });
+    }
+    Ok(idx)
+}
+
+/// Runs the wild-point detector on the samples `job` keeps and removes what it finds.
+fn clean_job(data: &MatrixData, job: &mut CouplingJob) {
+    let idx = &job.samples.kept;
+    let pick = |v: &[f64]| idx.iter().map(|&f| v[f]).collect::<Vec<f64>>();
+    let Ok(cd) = crate::RadiationData::new(
+        pick(data.omega()),
+        pick(data.added_mass(job.i, job.k)),
+        pick(data.damping(job.i, job.k)),
+    ) else {
+        return;
+    };
+    let found = clean::detect_wild_points(&cd, &CleanOptions::new(job.i == job.k));
+    if found.is_empty() {
+        return;
+    }
+    let mut removed = job.samples.removed.clone();
+    removed.extend(found.iter().map(|p| (idx[p.index], Removal::WildPoint(p.reason))));
+    job.samples = SampleSet::new(data.omega(), job.samples.range, removed);
+}

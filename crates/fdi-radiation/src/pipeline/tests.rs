@@ -1,0 +1,256 @@
+//! The pipeline on a synthetic 3-DOF body: selection, A∞ source, sample sets, cleaning, notes,
+//! errors and the report's numbers.
+
+#![allow(clippy::field_reassign_with_default, clippy::float_cmp)]
+
+use crate::tests::{test_grid, test_kernel};
+use crate::{MatrixData, PassivityMode, RationalFunction};
+
+use super::*;
+
+/// Three DOFs: diagonals of orders 2, 3, 4, a real 1-3/3-1 coupling, and 1-2/2-1 at 1e-6 of
+/// the diagonals (solver noise); the other couplings are zero. Returns the data and the kernels.
+fn body(with_a_inf: bool) -> (MatrixData, Vec<((usize, usize), RationalFunction)>) {
+    let omega = test_grid();
+    let (n, nf) = (3, omega.len());
+    let mut truths: Vec<((usize, usize), RationalFunction)> = Vec::new();
+    for i in 0..n {
+        truths.push(((i, i), test_kernel(2 + i, true)));
+    }
+    let off = test_kernel(3, false);
+    truths.push(((0, 2), off.clone()));
+    truths.push(((2, 0), off));
+    let tiny = test_kernel(2, true);
+    let tiny = RationalFunction::new(tiny.num.scale(1e-6), tiny.den);
+    truths.push(((0, 1), tiny.clone()));
+    truths.push(((1, 0), tiny));
+    let (mut a, mut b, mut a_inf) = (vec![0.0; n * n * nf], vec![0.0; n * n * nf], vec![0.0; n * n]);
+    for ((i, k), kern) in &truths {
+        let ainf = if i == k { 1.0e6 } else { 1.0e3 };
+        a_inf[i * n + k] = ainf;
+        for (l, &w) in omega.iter().enumerate() {
+            let v = kern.eval_jw(w);
+            a[(i * n + k) * nf + l] = ainf + v.im / w;
+            b[(i * n + k) * nf + l] = v.re;
+        }
+    }
+    (MatrixData::new(n, omega, a, b, with_a_inf.then_some(a_inf)).unwrap(), truths)
+}
+
+fn fitted(id: &Identification) -> Vec<(usize, usize)> {
+    id.matrix.couplings.iter().map(|c| (c.i, c.k)).collect()
+}
+
+#[test]
+fn all_leaves_out_solver_noise_and_says_so() {
+    let (data, _) = body(true);
+    let id = run(&data, None, &Plan::default()).unwrap();
+    assert_eq!(fitted(&id), [(0, 0), (0, 2), (1, 1), (2, 0), (2, 2)]);
+    // The tiny pair and the declared all-zero pair are noise.
+    assert_eq!(id.notes[0], Note::SolverNoise { couplings: vec![(0, 1), (1, 0), (1, 2), (2, 1)] });
+    assert!(id.notes[1..].iter().all(|n| matches!(n, Note::NotPassive { .. })));
+    assert!(!id.a_inf_estimated);
+    for c in &id.matrix.couplings {
+        assert!(c.model.r2_a.min(c.model.r2_b) > 0.99 && c.model.stable, "{}-{}", c.i, c.k);
+        // Every sample is kept and the model was fitted to exactly those.
+        let job = id.job(c.i, c.k).unwrap();
+        assert_eq!(job.samples.kept.len(), data.omega().len());
+        assert_eq!(c.model.n_freqs, job.samples.kept.len());
+    }
+    let mut plan = Plan::default();
+    plan.selection = Selection::Diagonal;
+    let id = run(&data, None, &plan).unwrap();
+    assert_eq!(fitted(&id), [(0, 0), (1, 1), (2, 2)]);
+    assert!(!id.notes.iter().any(|n| matches!(n, Note::SolverNoise { .. })), "{:?}", id.notes);
+}
+
+#[test]
+fn a_list_fits_what_it_names_and_refuses_a_coupling_without_data() {
+    let (data, _) = body(true);
+    let mut plan = Plan::default();
+    // Noise is fitted when named; duplicates count once.
+    plan.selection = Selection::List(vec![(1, 0), (2, 2), (1, 0)]);
+    let id = run(&data, None, &plan).unwrap();
+    assert_eq!(fitted(&id), [(1, 0), (2, 2)]);
+    plan.selection = Selection::List(vec![(2, 2), (1, 2)]);
+    assert_eq!(run(&data, None, &plan).unwrap_err(), PlanError::NoData { i: 1, k: 2 });
+    // A coupling the data do not declare has no data even if its values are nonzero.
+    let mut present = vec![true; 9];
+    present[2 * 3 + 2] = false;
+    plan.selection = Selection::List(vec![(2, 2)]);
+    assert_eq!(run(&data, Some(&present), &plan).unwrap_err(), PlanError::NoData { i: 2, k: 2 });
+    plan.selection = Selection::All;
+    assert!(!fitted(&run(&data, Some(&present), &plan).unwrap()).contains(&(2, 2)));
+}
+
+#[test]
+fn a_inf_is_estimated_when_absent_and_refused_when_demanded() {
+    let (data, _) = body(false);
+    let mut plan = Plan::default();
+    plan.selection = Selection::List(vec![(0, 0)]);
+    let id = run(&data, None, &plan).unwrap();
+    assert!(id.a_inf_estimated);
+    assert_eq!(id.notes, [Note::AInfEstimated]);
+    let m = id.matrix.model(0, 0).unwrap();
+    assert!(m.a_inf_estimated && (m.a_inf - 1.0e6).abs() < 1e-3 * 1.0e6, "A∞ {}", m.a_inf);
+    plan.a_inf = AInf::Given;
+    assert_eq!(run(&data, None, &plan).unwrap_err(), PlanError::NoAInf);
+    // Asked for explicitly, the estimate is not a note.
+    let (data, _) = body(true);
+    plan.a_inf = AInf::Estimate;
+    let id = run(&data, None, &plan).unwrap();
+    assert!(id.a_inf_estimated && id.notes.is_empty());
+}
+
+#[test]
+fn drops_and_ranges_make_one_sample_set_that_the_fit_uses() {
+    let (data, _) = body(true);
+    let omega = data.omega().to_vec();
+    let mut plan = Plan::default();
+    plan.selection = Selection::List(vec![(0, 0), (2, 2)]);
+    plan.wmax = Some(omega[80]);
+    plan.couplings.push(CouplingRequest {
+        coupling: (2, 2),
+        wmin: Some(omega[10]),
+        drops: vec![omega[20] * 1.001, omega[20]],
+        order: Some(5),
+        label: "[coupling.\"3-3\"]".into(),
+        ..Default::default()
+    });
+    plan.drops.push(DropRequest { coupling: None, omega: omega[40], label: "--drop *@x".into() });
+    plan.drops.push(DropRequest {
+        coupling: Some((0, 0)),
+        omega: omega[5],
+        label: "--drop 1-1@x".into(),
+    });
+    let id = run(&data, None, &plan).unwrap();
+    let s00 = &id.job(0, 0).unwrap().samples;
+    assert_eq!(s00.range, Some((0.0, omega[80])));
+    assert_eq!(s00.removed, [(5, Removal::User), (40, Removal::User)]);
+    assert_eq!(s00.kept.len(), 81 - 2);
+    assert!(s00.kept.iter().all(|&f| f <= 80 && f != 5 && f != 40));
+    let s22 = &id.job(2, 2).unwrap().samples;
+    assert_eq!(s22.range, Some((omega[10], omega[80])));
+    assert_eq!(s22.removed, [(20, Removal::Configuration), (40, Removal::User)]);
+    assert_eq!(s22.kept.len(), 71 - 2);
+    let m22 = id.matrix.model(2, 2).unwrap();
+    assert_eq!((m22.order, m22.n_freqs), (5, 69));
+    assert_eq!(m22.omega_range, (omega[10], omega[80]));
+    assert_eq!(Removal::Configuration.to_string(), "dropped by the configuration");
+}
+
+#[test]
+fn requests_that_do_not_fit_the_data_are_refused_with_their_label() {
+    let (data, _) = body(true);
+    let omega = data.omega().to_vec();
+    let mut plan = Plan::default();
+    plan.selection = Selection::List(vec![(0, 0)]);
+    plan.orders.push(OrderRequest { coupling: (1, 1), order: 3, label: "--order 2-2=3".into() });
+    assert_eq!(
+        run(&data, None, &plan).unwrap_err().to_string(),
+        "--order 2-2=3 names coupling 2-2, which is not among the couplings fitted"
+    );
+    plan.orders.clear();
+    plan.wmin = Some(2.0);
+    plan.wmax = Some(1.0);
+    assert_eq!(
+        run(&data, None, &plan).unwrap_err(),
+        PlanError::EmptyRange { i: 0, k: 0, lo: 2.0, hi: 1.0 }
+    );
+    plan.wmin = None;
+    plan.wmax = None;
+    for w in [omega[3] * 1.01, f64::NAN, f64::INFINITY, -omega[3]] {
+        plan.drops = vec![DropRequest { coupling: None, omega: w, label: "--drop *@w".into() }];
+        let err = run(&data, None, &plan).unwrap_err();
+        assert!(matches!(err, PlanError::NoSampleNear { .. }), "{w}: {err:?}");
+    }
+    plan.drops = vec![DropRequest { coupling: None, omega: 1.013, label: "--drop x".into() }];
+    let nearest = *omega.iter().min_by(|a, b| (*a - 1.013).abs().total_cmp(&(*b - 1.013).abs())).unwrap();
+    assert_eq!(
+        run(&data, None, &plan).unwrap_err(),
+        PlanError::NoSampleNear { label: "--drop x".into(), omega: 1.013, nearest }
+    );
+}
+
+#[test]
+fn cleaning_removes_a_spike_and_records_why() {
+    let (data, _) = body(true);
+    let (n, nf) = (3, data.omega().len());
+    let omega = data.omega().to_vec();
+    let mut a: Vec<f64> = (0..n * n).flat_map(|ik| data.added_mass(ik / n, ik % n).to_vec()).collect();
+    let b: Vec<f64> = (0..n * n).flat_map(|ik| data.damping(ik / n, ik % n).to_vec()).collect();
+    let a_inf: Vec<f64> = (0..n * n).map(|ik| data.a_inf(ik / n, ik % n).unwrap()).collect();
+    // A wild point in A_22 at sample 50: the added mass doubled.
+    let f = (n + 1) * nf + 50;
+    a[f] += (a[f] - 1.0e6).abs().max(1e5) * 5.0;
+    let data = MatrixData::new(n, omega.clone(), a, b, Some(a_inf)).unwrap();
+    let mut plan = Plan::default();
+    plan.selection = Selection::Diagonal;
+    plan.auto_clean = true;
+    let id = run(&data, None, &plan).unwrap();
+    let s11 = &id.job(1, 1).unwrap().samples;
+    assert_eq!(s11.removed.len(), 1, "{:?}", s11.removed);
+    assert_eq!(s11.removed[0].0, 50);
+    assert!(matches!(s11.removed[0].1, Removal::WildPoint(_)));
+    assert!(s11.removed[0].1.to_string().starts_with("auto-clean: spike in A"));
+    let wild: Vec<_> = id.wild_points().filter(|w| w.0 < 2).collect();
+    assert_eq!(wild, [(1, 1, omega[50])]);
+    assert!(id.job(0, 0).unwrap().samples.removed.is_empty());
+    let m = id.matrix.model(1, 1).unwrap();
+    assert!(m.r2_a > 0.99 && m.n_freqs == nf - 1);
+}
+
+#[test]
+fn non_passive_diagonals_are_a_note_only_when_merely_checked() {
+    let (data, _) = body(true);
+    // A low fixed order on the order-4 diagonal misses it; whether passive or not, the note
+    // must agree with the models.
+    let mut plan = Plan::default();
+    plan.selection = Selection::Diagonal;
+    plan.orders.push(OrderRequest { coupling: (2, 2), order: 2, label: "o".into() });
+    let id = run(&data, None, &plan).unwrap();
+    let not_passive: Vec<(usize, usize)> = id
+        .matrix
+        .couplings
+        .iter()
+        .filter(|c| c.model.passivity.as_ref().is_some_and(|p| !p.passive))
+        .map(|c| (c.i, c.k))
+        .collect();
+    let noted = id.notes.iter().any(|n| matches!(n, Note::NotPassive { .. }));
+    assert_eq!(noted, !not_passive.is_empty());
+    plan.passivity = PassivityMode::Enforce;
+    let id = run(&data, None, &plan).unwrap();
+    assert!(!id.notes.iter().any(|n| matches!(n, Note::NotPassive { .. })));
+    assert!(id.matrix.couplings.iter().all(|c| c.model.passivity.as_ref().unwrap().passive));
+}
+
+#[test]
+fn diagnostics_follow_the_sample_sets_and_reach_beyond_the_data() {
+    let (data, truths) = body(true);
+    let omega = data.omega().to_vec();
+    let mut plan = Plan::default();
+    plan.selection = Selection::List(vec![(0, 0), (0, 2)]);
+    plan.drops.push(DropRequest { coupling: None, omega: omega[7], label: "d".into() });
+    let id = run(&data, None, &plan).unwrap();
+    let d = diagnostics(&data, &id);
+    assert_eq!(d.couplings.len(), 2);
+    for c in &d.couplings {
+        assert_eq!(c.omega.len(), omega.len() - 1);
+        assert!(!c.omega.contains(&omega[7]));
+        assert_eq!(c.removed.len(), 1);
+        assert_eq!(c.removed[0].omega, omega[7]);
+        assert_eq!(c.removed[0].damping, data.damping(c.i, c.k)[7]);
+        let grid = &c.reconstruction.omega;
+        assert!((grid[0] - omega[0] / 10.0).abs() < 1e-12 * omega[0]);
+        assert!((grid[grid.len() - 1] - omega[omega.len() - 1] * 10.0).abs() < 1e-9);
+        // The model follows the true kernel beyond the samples too.
+        let truth = &truths.iter().find(|t| t.0 == (c.i, c.k)).unwrap().1;
+        let scale = grid.iter().map(|&w| truth.eval_jw(w).norm()).fold(0.0, f64::max);
+        for (w, kh) in grid.iter().zip(&c.reconstruction.kernel) {
+            assert!((kh - truth.eval_jw(*w)).norm() < 1e-3 * scale, "{}-{} at {w}", c.i, c.k);
+        }
+        assert!(c.impulse.normalized_difference < 0.05, "{}", c.impulse.normalized_difference);
+    }
+    let mimo = d.mimo.unwrap();
+    assert_eq!(mimo.omega.len(), 200);
+}
