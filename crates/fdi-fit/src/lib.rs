@@ -41,11 +41,13 @@
 
 mod data;
 mod engine;
+mod grid;
 pub mod lstsq;
 
 pub use data::{DataError, FrequencyResponse, check_frequencies};
 pub use engine::{fit, fit_numerator, rel_rms_error, spread_poles};
 pub use fdi_poly::{Complex64, PolyError, Polynomial, RationalFunction};
+pub use grid::log_grid;
 
 /// Estimation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
