@@ -24,7 +24,7 @@
 //! solved again.
 
 use faer::Mat;
-use fdi_fit::{PolyError, Polynomial, RationalFunction};
+use fdi_fit::{PolyError, Polynomial, RationalFunction, log_grid};
 
 use crate::model::{MinRealPart, PassivityReport};
 use crate::nnls;
@@ -68,7 +68,7 @@ pub fn check_passivity(
         return Ok(PassivityReport { passive: true, negative_bands: bands, min_re_k: None });
     }
     let kmax = if omega.is_empty() {
-        log_points(wc * 1e-3, wc * 1e3, 400)
+        log_grid(wc * 1e-3, wc * 1e3, 400)
             .iter()
             .map(|&w| kernel.eval_jw(w).norm())
             .fold(0.0, f64::max)
@@ -103,18 +103,12 @@ fn characteristic_frequency(kernel: &RationalFunction) -> Result<f64, PolyError>
     Ok((logs.iter().sum::<f64>() / logs.len() as f64).exp())
 }
 
-/// `n` logarithmically spaced points from `lo` to `hi` (both > 0).
-pub(crate) fn log_points(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    let (a, b) = (lo.ln(), hi.ln());
-    (0..n).map(|k| (a + (b - a) * k as f64 / (n.max(2) - 1) as f64).exp()).collect()
-}
-
 /// Location and value of the minimum of `Re K(jω)` in `[lo, hi]` (a dense scan, then golden section).
 fn band_minimum(kernel: &RationalFunction, lo: f64, hi: f64, wc: f64) -> (f64, f64) {
     let lo_eff = if lo > 0.0 { lo } else { (hi.min(wc) * 1e-6).max(f64::MIN_POSITIVE) };
     let hi_eff = if hi.is_finite() { hi } else { lo_eff.max(wc) * 1e6 };
     let re = |w: f64| kernel.eval_jw(w).re;
-    let pts = log_points(lo_eff, hi_eff, 257);
+    let pts = log_grid(lo_eff, hi_eff, 257);
     let (mut k_best, mut v_best) = (0, f64::INFINITY);
     for (k, &w) in pts.iter().enumerate() {
         let v = re(w);
@@ -199,7 +193,7 @@ pub(crate) fn enforce(problem: &Problem, q: &Polynomial, omega: &[f64]) -> Optio
     // the data frequencies and the pole magnitudes.
     let x_lo = omega[0] / problem.w0;
     let x_hi = omega[omega.len() - 1] / problem.w0;
-    let mut grid = log_points(x_lo * 1e-3, x_hi * 1e3, 400);
+    let mut grid = log_grid(x_lo * 1e-3, x_hi * 1e3, 400);
     grid.extend(omega.iter().map(|w| w / problem.w0));
     if let Ok(roots) = q.roots() {
         grid.extend(roots.iter().map(|p| p.norm()).filter(|&m| m > 0.0));

@@ -17,7 +17,7 @@
 //! `c[i * n_states + j]`, `d[i * n_inputs + j]`.
 
 use faer::Mat;
-use fdi_fit::{Complex64, Polynomial, RationalFunction};
+use fdi_fit::{Complex64, Polynomial, RationalFunction, log_grid};
 
 /// Which realisation a [`StateSpace`] is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -232,7 +232,7 @@ fn reproduction_error(ss: &StateSpace, kernel: &RationalFunction, poles: &[Compl
     let lo = mags.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = mags.iter().copied().fold(0.0, f64::max);
     let (lo, hi) = if lo.is_finite() && hi > 0.0 { (lo * 1e-2, hi * 1e2) } else { (1e-3, 1e3) };
-    let grid = crate::passivity::log_points(lo, hi, 200);
+    let grid = log_grid(lo, hi, 200);
     let (mut emax, mut kmax) = (0.0f64, 0.0f64);
     for &w in &grid {
         let k = kernel.eval_jw(w);

@@ -65,7 +65,7 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
         let pmax =
             k.den.roots().map(|r| r.iter().map(|p| p.norm()).fold(0.0, f64::max)).unwrap_or(0.0);
         let far = 100.0 * wmax.max(pmax);
-        for wl in crate::passivity::log_points(wmax, far, 240).into_iter().skip(1) {
+        for wl in fdi_fit::log_grid(wmax, far, 240).into_iter().skip(1) {
             w.push(wl);
             b.push(k.eval_jw(wl).re);
         }
