@@ -7,6 +7,7 @@ mod convert;
 mod fit;
 mod fresp;
 mod inspect;
+mod snapshots;
 
 /// Runs the binary with `args` in `dir`.
 fn fdi(dir: &Path, args: &[&str]) -> Output {
