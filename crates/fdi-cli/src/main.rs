@@ -8,7 +8,7 @@ mod args;
 mod commands;
 mod error;
 mod output;
-mod report;
+mod render;
 
 use std::process::ExitCode;
 

@@ -82,6 +82,7 @@ mod options;
 pub mod passivity;
 mod statespace;
 mod structured;
+pub mod survey;
 pub mod time;
 
 pub use data::RadiationData;

@@ -7,9 +7,10 @@ use std::path::Path;
 
 use fdi_io::HydroDatabase;
 
-use super::inspect::{fmt_sig, reader_format, rho_source};
+use super::inspect::{reader_format, rho_source};
 use crate::args::ConvertArgs;
 use crate::output;
+use crate::render::fmt::{Style::Text, sig};
 
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
@@ -35,7 +36,12 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
 fn summary(db: &HydroDatabase, input: &Path, args: &ConvertArgs) -> String {
     let freqs = match (db.omega.first(), db.omega.last()) {
         (Some(lo), Some(hi)) => {
-            format!("{} frequencies {}..{} rad/s", db.n_freqs(), fmt_sig(*lo, 3), fmt_sig(*hi, 3))
+            format!(
+                "{} frequencies {}..{} rad/s",
+                db.n_freqs(),
+                sig(*lo, 3, Text),
+                sig(*hi, 3, Text)
+            )
         }
         _ => "no finite frequencies".to_string(),
     };

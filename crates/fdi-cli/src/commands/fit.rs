@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::args::{AinfArg, FitArgs, FormatArg, MethodArg, OrderRuleArg, PassivityArg, ReadArgs};
 use crate::error::usage;
 use crate::output;
-use crate::report::{CouplingReport, ReportData, render_html};
+use crate::render::html::{CouplingReport, ReportData, render_html};
 
 /// Every choice of a fit, as a TOML configuration file holds it and as the model file records it.
 /// Fields left out take the defaults of `fdi fit --help`.
@@ -234,7 +234,8 @@ pub(crate) fn execute(
 ) -> anyhow::Result<Executed> {
     let n = db.n_dofs();
     let file = source.file.clone();
-    let noise = super::noise::noise(db);
+    let noise =
+        fdi_radiation::survey::solver_noise(&super::inspect::matrix_data(db)?, &db.has_data);
     let selected =
         select_couplings(db, &noise, config.couplings.as_deref().unwrap_or("all"), &file)?;
     let estimate = match config.ainf {
@@ -264,8 +265,8 @@ pub(crate) fn execute(
             };
             notes.push(format!(
                 "{what} left out as solver noise, below {:e} of their diagonals or {:e} of the largest coefficient (name them in --couplings to fit them): {}",
-                super::noise::NEGLIGIBLE_PAIR,
-                super::noise::NEGLIGIBLE_GLOBAL,
+                fdi_radiation::survey::NEGLIGIBLE_PAIR,
+                fdi_radiation::survey::NEGLIGIBLE_GLOBAL,
                 left_out.join(", ")
             ));
         }
@@ -384,7 +385,7 @@ fn progress_bar(n_couplings: usize) -> Option<indicatif::ProgressBar> {
 }
 
 /// Parses `all`, `diag` or `3-3,5-3` into 0-based couplings, checking each has data; `all` and
-/// `diag` leave out the couplings flagged in `noise` (see [`super::noise::noise`]).
+/// `diag` leave out the couplings flagged in `noise` (see [`fdi_radiation::survey::solver_noise`]).
 fn select_couplings(
     db: &HydroDatabase,
     noise: &[bool],

@@ -5,7 +5,6 @@ mod demo;
 mod fit;
 mod fresp;
 mod inspect;
-mod noise;
 
 use std::path::Path;
 
