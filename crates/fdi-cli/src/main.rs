@@ -10,7 +10,6 @@ mod error;
 mod options;
 mod output;
 mod render;
-mod report;
 
 use std::process::ExitCode;
 

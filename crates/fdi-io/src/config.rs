@@ -12,9 +12,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use fdi_radiation::pipeline::{
-    AInf, CouplingRequest, DropRequest, OrderRequest, Plan, Selection,
-};
+use fdi_radiation::pipeline::{AInf, CouplingRequest, DropRequest, OrderRequest, Plan, Selection};
 use fdi_radiation::{Method, OrderRule, PassivityMode};
 use serde::{Deserialize, Serialize};
 
@@ -240,7 +238,11 @@ impl FitConfig {
             if order < 2 {
                 return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
             }
-            plan.orders.push(OrderRequest { coupling, order, label: format!("--order {c}={order}") });
+            plan.orders.push(OrderRequest {
+                coupling,
+                order,
+                label: format!("--order {c}={order}"),
+            });
         }
         for (c, cc) in &self.coupling {
             let coupling = parse_coupling(c, n_dofs)?;

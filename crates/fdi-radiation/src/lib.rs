@@ -83,6 +83,7 @@ pub mod passivity;
 pub mod pipeline;
 mod statespace;
 mod structured;
+pub mod survey;
 pub mod time;
 
 pub use data::RadiationData;

@@ -5,7 +5,7 @@
 //! [`run`] resolves it against a [`MatrixData`]:
 //!
 //! 1. **selection**: `all` and `diag` take the couplings the data declare and that carry a
-//!    nonzero value, leaving out solver noise (`survey::solver_noise`); a list is taken as
+//!    nonzero value, leaving out solver noise ([`survey::solver_noise`]); a list is taken as
 //!    given, each coupling checked to have data;
 //! 2. **A∞**: given when the data have it, else estimated jointly with K(s) (NA);
 //! 3. **samples**: per coupling one [`SampleSet`], the frequency range and every removed
@@ -24,18 +24,17 @@
 use std::fmt;
 
 use crate::clean::{self, CleanOptions, WildReason};
+use crate::survey;
 use crate::{
     CouplingFailure, CouplingOverride, MatrixData, MatrixModel, MatrixOptions, PassivityMode,
     RadiationError, RadiationModel, RadiationOptions, identify_matrix_with_progress,
 };
 
 mod diagnostics;
-pub mod noise_rule;
 #[cfg(test)]
 mod tests;
 
 pub use diagnostics::{CouplingDiagnostics, Diagnostics, RemovedSample, diagnostics};
-pub use noise_rule::{NEGLIGIBLE_GLOBAL, NEGLIGIBLE_PAIR};
 
 /// Which couplings a [`Plan`] fits.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -249,7 +248,7 @@ pub struct CouplingJob {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Note {
     /// `all` or `diag` left these couplings out as solver noise (below
-    /// `NEGLIGIBLE_PAIR` of their diagonals or `NEGLIGIBLE_GLOBAL` of the
+    /// [`survey::NEGLIGIBLE_PAIR`] of their diagonals or [`survey::NEGLIGIBLE_GLOBAL`] of the
     /// largest coefficient).
     SolverNoise {
         /// The couplings, zero-based, sorted.
@@ -400,8 +399,10 @@ pub fn run_with_progress(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Identification, PlanError> {
     let n = data.n_dofs();
-    let declared = |i: usize, k: usize| present.is_none_or(|p| p[i * n + k]);
-    let noise = noise_rule::solver_noise(data, &declared);
+    let all = vec![true; n * n];
+    let present = present.unwrap_or(&all);
+    let declared = |i: usize, k: usize| present[i * n + k];
+    let noise = survey::solver_noise(data, present);
     let has = |i: usize, k: usize| declared(i, k) && data.has_data(i, k);
     let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
     let pairs = (0..n).flat_map(|i| (0..n).map(move |k| (i, k)));

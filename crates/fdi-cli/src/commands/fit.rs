@@ -110,14 +110,17 @@ fn write_outputs(
         let ss = model.state_space.as_ref().ok_or_else(|| anyhow!("no state space to write"))?;
         let blocks = fdi_io::hydrodyn::StateSpaceBlocks::from_state_space(ss, db.n_dofs())
             .with_context(|| format!("writing {}", path.display()))?;
-        let title =
-            format!("fdi {} radiation state space of {}", env!("CARGO_PKG_VERSION"), model.source.file);
+        let title = format!(
+            "fdi {} radiation state space of {}",
+            env!("CARGO_PKG_VERSION"),
+            model.source.file
+        );
         super::wrote(path, fdi_io::hydrodyn::write_ss(path, &title, &blocks))?;
     }
     if let Some(path) = &outputs.report {
         let diagnostics = pipeline::diagnostics(data, identification);
         let view = report::view(model, identification, &diagnostics, config, notes.to_vec());
-        let html = crate::report::render_html(&view);
+        let html = crate::render::html::render_html(&view);
         super::wrote(path, fdi_io::write_atomic(path, html.as_bytes()))?;
     }
     Ok(())

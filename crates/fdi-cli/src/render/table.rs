@@ -5,11 +5,13 @@ use std::fmt::Write as _;
 use fdi_io::HydroDatabase;
 use fdi_io::model::ModelFile;
 use fdi_radiation::PassivityMode;
-use fdi_radiation::pipeline::{self, Identification, Note, Plan};
+use fdi_radiation::pipeline::{Identification, Note, Plan};
+use fdi_radiation::survey;
 
 /// A 1-based `i-k` list of zero-based couplings.
 fn names(couplings: &[(usize, usize)]) -> String {
-    let names: Vec<String> = couplings.iter().map(|(i, k)| format!("{}-{}", i + 1, k + 1)).collect();
+    let names: Vec<String> =
+        couplings.iter().map(|(i, k)| format!("{}-{}", i + 1, k + 1)).collect();
     names.join(", ")
 }
 
@@ -24,8 +26,8 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
             };
             format!(
                 "{what} left out as solver noise, below {:e} of their diagonals or {:e} of the largest coefficient (name them in --couplings to fit them): {}",
-                pipeline::NEGLIGIBLE_PAIR,
-                pipeline::NEGLIGIBLE_GLOBAL,
+                survey::NEGLIGIBLE_PAIR,
+                survey::NEGLIGIBLE_GLOBAL,
                 names(couplings)
             )
         }

@@ -75,12 +75,18 @@ fn bad_values_are_refused_with_the_value_named() {
         err(with(&|c| c.drop = vec!["3-3@x".into()])),
         "invalid --drop `3-3@x`: `x` is not a frequency"
     );
-    assert_eq!(err(with(&|c| c.max_order = Some(1))), "--max-order 1: the smallest radiation model has order 2");
+    assert_eq!(
+        err(with(&|c| c.max_order = Some(1))),
+        "--max-order 1: the smallest radiation model has order 2"
+    );
     assert_eq!(err(with(&|c| c.r2 = Some(1.5))), "--r2 1.5: expected a threshold in (0, 1]");
     assert_eq!(err(with(&|c| c.r2 = Some(f64::NAN))), "--r2 NaN: expected a threshold in (0, 1]");
     assert!(matches!(parse_coupling("0-1", 6), Err(ConfigError::CouplingOutOfRange { i: 0, .. })));
     let e = toml::from_str::<FitConfig>("passivity = \"always\"\n").unwrap_err().to_string();
-    assert!(e.contains("unknown variant `always`, expected one of `check`, `select`, `enforce`"), "{e}");
+    assert!(
+        e.contains("unknown variant `always`, expected one of `check`, `select`, `enforce`"),
+        "{e}"
+    );
     let e = toml::from_str::<FitConfig>("max_ordr = 3\n").unwrap_err().to_string();
     assert!(e.contains("unknown field `max_ordr`"), "{e}");
 }

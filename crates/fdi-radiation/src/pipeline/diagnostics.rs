@@ -7,11 +7,9 @@
 //! response. For the whole matrix: the smallest eigenvalue of the Hermitian part of K̂(jω) on a
 //! grid over the same extended range.
 
-use crate::passivity::log_points;
 use crate::time::{ImpulseComparison, Tail, compare_impulse, default_time_grid};
-use crate::{
-    Complex64, MatrixData, MimoPassivity, RadiationData, RadiationModel, Reconstruction,
-};
+use crate::{Complex64, MatrixData, MimoPassivity, RadiationData, RadiationModel, Reconstruction};
+use fdi_fit::log_grid as log_points;
 
 use super::{Identification, Removal, SampleSet};
 
@@ -96,20 +94,12 @@ fn coupling_diagnostics(
     let w = data.omega();
     let pick = |v: &[f64]| samples.kept.iter().map(|&f| v[f]).collect::<Vec<f64>>();
     let (omega, added_mass, damping) = (pick(w), pick(a), pick(b));
-    let kernel_data = samples
-        .kept
-        .iter()
-        .map(|&f| Complex64::new(b[f], w[f] * (a[f] - model.a_inf)))
-        .collect();
+    let kernel_data =
+        samples.kept.iter().map(|&f| Complex64::new(b[f], w[f] * (a[f] - model.a_inf))).collect();
     let removed = samples
         .removed
         .iter()
-        .map(|&(f, reason)| RemovedSample {
-            omega: w[f],
-            added_mass: a[f],
-            damping: b[f],
-            reason,
-        })
+        .map(|&(f, reason)| RemovedSample { omega: w[f], added_mass: a[f], damping: b[f], reason })
         .collect();
     let (lo, hi) = model.omega_range;
     let reconstruction = model.reconstruct(&log_points(lo / 10.0, hi * 10.0, MODEL_POINTS));

@@ -24,7 +24,8 @@ fn body(with_a_inf: bool) -> (MatrixData, Vec<((usize, usize), RationalFunction)
     let tiny = RationalFunction::new(tiny.num.scale(1e-6), tiny.den);
     truths.push(((0, 1), tiny.clone()));
     truths.push(((1, 0), tiny));
-    let (mut a, mut b, mut a_inf) = (vec![0.0; n * n * nf], vec![0.0; n * n * nf], vec![0.0; n * n]);
+    let (mut a, mut b, mut a_inf) =
+        (vec![0.0; n * n * nf], vec![0.0; n * n * nf], vec![0.0; n * n]);
     for ((i, k), kern) in &truths {
         let ainf = if i == k { 1.0e6 } else { 1.0e3 };
         a_inf[i * n + k] = ainf;
@@ -165,7 +166,8 @@ fn requests_that_do_not_fit_the_data_are_refused_with_their_label() {
         assert!(matches!(err, PlanError::NoSampleNear { .. }), "{w}: {err:?}");
     }
     plan.drops = vec![DropRequest { coupling: None, omega: 1.013, label: "--drop x".into() }];
-    let nearest = *omega.iter().min_by(|a, b| (*a - 1.013).abs().total_cmp(&(*b - 1.013).abs())).unwrap();
+    let nearest =
+        *omega.iter().min_by(|a, b| (*a - 1.013).abs().total_cmp(&(*b - 1.013).abs())).unwrap();
     assert_eq!(
         run(&data, None, &plan).unwrap_err(),
         PlanError::NoSampleNear { label: "--drop x".into(), omega: 1.013, nearest }
@@ -177,7 +179,8 @@ fn cleaning_removes_a_spike_and_records_why() {
     let (data, _) = body(true);
     let (n, nf) = (3, data.omega().len());
     let omega = data.omega().to_vec();
-    let mut a: Vec<f64> = (0..n * n).flat_map(|ik| data.added_mass(ik / n, ik % n).to_vec()).collect();
+    let mut a: Vec<f64> =
+        (0..n * n).flat_map(|ik| data.added_mass(ik / n, ik % n).to_vec()).collect();
     let b: Vec<f64> = (0..n * n).flat_map(|ik| data.damping(ik / n, ik % n).to_vec()).collect();
     let a_inf: Vec<f64> = (0..n * n).map(|ik| data.a_inf(ik / n, ik % n).unwrap()).collect();
     // A wild point in A_22 at sample 50: the added mass doubled.

@@ -5,7 +5,7 @@ use fdi_io::config::FitConfig;
 use fdi_io::model::ModelFile;
 use fdi_radiation::pipeline::{Diagnostics, Identification, Removal};
 
-use crate::report::{CouplingReport, ReportData};
+use crate::render::html::{CouplingReport, ReportData};
 
 /// The report of `model`, fitted as `identification` says, with `diagnostics` of it.
 pub(super) fn view(
