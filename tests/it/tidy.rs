@@ -140,17 +140,7 @@ fn dependency_keys(manifest: &str) -> Vec<String> {
 /// Dependencies declared in `[dependencies]` that the crate's `src/` does not use today, each
 /// with the reason it stays. The check fails when an entry here becomes used (remove it) or a
 /// new unused dependency appears (remove the dependency).
-const UNUSED_DEPENDENCIES: &[(&str, &str, &str)] = &[
-    // To be removed by the bridge: fdi-io will convert its databases into fdi-radiation types.
-    ("fdi-io", "fdi-radiation", "to be removed by the bridge"),
-    ("fdi-io", "fdi-poly", "unused today; drop the dependency or use it"),
-    ("fdi-cli", "fdi-poly", "unused today; drop the dependency or use it"),
-    ("fdi-io", "num-complex", "unused today; drop the dependency"),
-    ("fdi-cli", "num-complex", "unused today (used by the tests, a dev-dependency too)"),
-    ("fdi-cli", "sha2", "unused today: hashing moved to fdi_io::model::sha256_hex"),
-    ("fdi-cli", "tempfile", "unused today (used by the tests, a dev-dependency too)"),
-    ("fdi-testkit", "num-complex", "unused today: fdi_poly re-exports Complex64"),
-];
+const UNUSED_DEPENDENCIES: &[(&str, &str, &str)] = &[];
 
 /// The `.rs` files under `dir` with their paths relative to it (`/`-separated) and texts.
 fn sources(dir: &Path) -> Vec<(String, String)> {
