@@ -45,6 +45,10 @@ pub const NEGLIGIBLE_GLOBAL: f64 = 1e-10;
 /// codes at 1e-17 to 1e-5 of that scale (mesh noise), real ones at 1e-2 and above.
 pub const NEGLIGIBLE_PAIR: f64 = 1e-3;
 
+/// The samples of one quantity of every coupling: `(i, k)` gives the samples of coupling
+/// (i, k) over frequency (one value for a single matrix).
+type Samples<'a, 's> = &'a dyn Fn(usize, usize) -> &'s [f64];
+
 /// The samples of `quantity` of coupling `(i, k)` of `data` over frequency.
 fn of(data: &MatrixData, quantity: Quantity, i: usize, k: usize) -> &[f64] {
     match quantity {
@@ -175,8 +179,8 @@ impl Survey {
 fn run<'s>(
     n: usize,
     omega: &[f64],
-    added_mass: &dyn Fn(usize, usize) -> &'s [f64],
-    damping: &dyn Fn(usize, usize) -> &'s [f64],
+    added_mass: Samples<'_, 's>,
+    damping: Samples<'_, 's>,
     a_inf: Option<&[f64]>,
     present: &[bool],
 ) -> Survey {
@@ -248,18 +252,14 @@ pub fn negligible(data: &MatrixData, quantity: Quantity, present: &[bool]) -> Ve
 }
 
 /// Largest |value| of each coupling, `[i * n + k]`.
-fn peaks<'s>(n: usize, samples: &dyn Fn(usize, usize) -> &'s [f64]) -> Vec<f64> {
+fn peaks<'s>(n: usize, samples: Samples<'_, 's>) -> Vec<f64> {
     (0..n * n)
         .map(|ik| samples(ik / n, ik % n).iter().fold(0.0_f64, |m, v| m.max(v.abs())))
         .collect()
 }
 
 /// [`negligible`] on samples given by coupling.
-fn negligible_in<'s>(
-    n: usize,
-    samples: &dyn Fn(usize, usize) -> &'s [f64],
-    present: &[bool],
-) -> Vec<bool> {
+fn negligible_in<'s>(n: usize, samples: Samples<'_, 's>, present: &[bool]) -> Vec<bool> {
     let peak = peaks(n, samples);
     let global = (0..n * n).filter(|&ik| present[ik]).fold(0.0_f64, |m, ik| m.max(peak[ik]));
     (0..n * n)
@@ -308,7 +308,7 @@ pub fn matrix_asymmetry(n_dofs: usize, matrix: &[f64], checked: &[bool]) -> Opti
 fn asymmetry_in<'s>(
     n: usize,
     omega: &[f64],
-    samples: &dyn Fn(usize, usize) -> &'s [f64],
+    samples: Samples<'_, 's>,
     checked: &[bool],
 ) -> Option<Asymmetry> {
     assert_eq!(checked.len(), n * n, "one flag per coupling of {n} DOFs");
@@ -361,7 +361,7 @@ pub fn negative_damping(data: &MatrixData, checked: &[bool]) -> Vec<NegativeDamp
 fn negative_damping_in<'s>(
     n: usize,
     omega: &[f64],
-    damping: &dyn Fn(usize, usize) -> &'s [f64],
+    damping: Samples<'_, 's>,
     checked: &[bool],
 ) -> Vec<NegativeDamping> {
     (0..n)

@@ -56,15 +56,33 @@ fn with_curves(
     plot
 }
 
+/// One entry of [`CouplingReport::order_scan`]: (order, R²_A, R²_B, stable, passive).
+type ScanRow = (usize, f64, f64, bool, Option<bool>);
+
+/// A point removed before the fit.
+struct Removed {
+    /// Frequency, rad/s.
+    omega: f64,
+    /// Added mass.
+    a: f64,
+    /// Damping.
+    b: f64,
+    /// K(jω) = B + jω(A − A∞) (10), (re, im).
+    k: (f64, f64),
+}
+
 /// The four frequency-domain panels of one coupling: |K(jω)|, its phase, A(ω) with the A∞
 /// line and B(ω).
 pub(super) fn frequency_panels(c: &CouplingReport, id: &str) -> [Plot; 4] {
     let sub = subscript(c.i, c.k);
     let w_axis = || Axis::log("\u{3c9} (rad/s)");
-    // The removed points, as (ω, A, B, K(jω) = B + jω(A − A∞) by (10)), if there are any.
-    let dropped: Option<Vec<(f64, f64, f64, (f64, f64))>> = (!c.dropped.is_empty())
-        .then(|| c.dropped.iter().map(|&(w, a, b, _)| (w, a, b, (b, w * (a - c.a_inf)))).collect());
-    let removed = |point: &dyn Fn(&(f64, f64, f64, (f64, f64))) -> (f64, f64)| {
+    let dropped: Option<Vec<Removed>> = (!c.dropped.is_empty()).then(|| {
+        c.dropped
+            .iter()
+            .map(|&(omega, a, b, _)| Removed { omega, a, b, k: (b, omega * (a - c.a_inf)) })
+            .collect()
+    });
+    let removed = |point: &dyn Fn(&Removed) -> (f64, f64)| {
         dropped.as_ref().map(|d| d.iter().map(point).collect::<Vec<_>>())
     };
 
@@ -79,7 +97,7 @@ pub(super) fn frequency_panels(c: &CouplingReport, id: &str) -> [Plot; 4] {
         "model K\u{302}",
         c.model_omega.iter().zip(&c.k_hat).map(|(&w, k)| (w, mag(k))).collect(),
         c.omega.iter().zip(&c.k_data).map(|(&w, k)| (w, mag(k))).collect(),
-        removed(&|d| (d.0, mag(&d.3))),
+        removed(&|d| (d.omega, mag(&d.k))),
     );
 
     // Markers need no line breaks: the wrap points are left out.
@@ -97,7 +115,7 @@ pub(super) fn frequency_panels(c: &CouplingReport, id: &str) -> [Plot; 4] {
         phase_points(&c.model_omega, &c.k_hat),
         phase_markers(&c.omega, &c.k_data),
         dropped.as_ref().map(|d| {
-            let (w, k): (Vec<f64>, Vec<(f64, f64)>) = d.iter().map(|d| (d.0, d.3)).unzip();
+            let (w, k): (Vec<f64>, Vec<(f64, f64)>) = d.iter().map(|d| (d.omega, d.k)).unzip();
             phase_markers(&w, &k)
         }),
     );
@@ -107,34 +125,30 @@ pub(super) fn frequency_panels(c: &CouplingReport, id: &str) -> [Plot; 4] {
         if c.a_inf_estimated { "(estimated)" } else { "(given)" },
         sig(c.a_inf, 4, Html)
     );
-    let mut p_a = Plot::new(
-        &format!("{id}-a"),
-        &format!("added mass A{sub}(\u{3c9})"),
-        w_axis(),
-        Axis::linear(&format!("A{sub}")),
-    );
-    p_a.ref_lines.push(RefLine::horizontal(c.a_inf, &a_inf_name, C_REF));
+    // A(ω) and B(ω) on linear axes, each with a reference line.
+    let linear_panel = |suffix: &str, what: &str, symbol: &str, line: RefLine| {
+        let mut p = Plot::new(
+            &format!("{id}-{suffix}"),
+            &format!("{what} {symbol}{sub}(\u{3c9})"),
+            w_axis(),
+            Axis::linear(&format!("{symbol}{sub}")),
+        );
+        p.ref_lines.push(line);
+        p
+    };
     let p_a = with_curves(
-        p_a,
+        linear_panel("a", "added mass", "A", RefLine::horizontal(c.a_inf, &a_inf_name, C_REF)),
         "model \u{c2}",
         zip_xy(&c.model_omega, &c.a_hat),
         zip_xy(&c.omega, &c.added_mass),
-        removed(&|d| (d.0, d.1)),
+        removed(&|d| (d.omega, d.a)),
     );
-
-    let mut p_b = Plot::new(
-        &format!("{id}-b"),
-        &format!("damping B{sub}(\u{3c9})"),
-        w_axis(),
-        Axis::linear(&format!("B{sub}")),
-    );
-    p_b.ref_lines.push(RefLine::horizontal(0.0, "", C_ZERO));
     let p_b = with_curves(
-        p_b,
+        linear_panel("b", "damping", "B", RefLine::horizontal(0.0, "", C_ZERO)),
         "model B\u{302}",
         zip_xy(&c.model_omega, &c.b_hat),
         zip_xy(&c.omega, &c.damping),
-        removed(&|d| (d.0, d.2)),
+        removed(&|d| (d.omega, d.b)),
     );
     [p_mag, p_phase, p_a, p_b]
 }
@@ -174,22 +188,14 @@ pub(super) fn order_scan_plot(c: &CouplingReport, id: &str, threshold: f64) -> P
         C_REF,
     ));
     p.ref_lines.push(RefLine::vertical(c.order as f64, "selected order", "#c58b00"));
-    p.series.push(
-        Series::line(
-            "R\u{b2}_A",
-            C_DATA,
-            c.order_scan.iter().map(|s| (s.0 as f64, pin(s.1))).collect(),
-        )
-        .with_marker(Marker::Dot),
-    );
-    p.series.push(
-        Series::line(
-            "R\u{b2}_B",
-            C_R2B,
-            c.order_scan.iter().map(|s| (s.0 as f64, pin(s.2))).collect(),
-        )
-        .with_marker(Marker::Circle),
-    );
+    let r2_a: fn(&ScanRow) -> f64 = |s| s.1;
+    let r2_b: fn(&ScanRow) -> f64 = |s| s.2;
+    for (name, color, r2, marker) in
+        [("R\u{b2}_A", C_DATA, r2_a, Marker::Dot), ("R\u{b2}_B", C_R2B, r2_b, Marker::Circle)]
+    {
+        let points = c.order_scan.iter().map(|s| (s.0 as f64, pin(r2(s)))).collect();
+        p.series.push(Series::line(name, color, points).with_marker(marker));
+    }
     p
 }
 

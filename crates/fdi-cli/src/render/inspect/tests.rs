@@ -60,7 +60,7 @@ fn the_text_groups_wild_points_and_names_them_in_the_symmetry_line() {
         text.contains("frequencies: 3, 0.0383 .. 5.98 rad/s (periods 1.05 .. 164 s)\n"),
         "{text}"
     );
-    assert!(text.contains("\n       1  2\n   1  x  ~\n   2  x  x\n"), "{text}");
+    assert!(text.contains("\n      1  2\n   1  x  ~\n   2  x  x\n"), "{text}");
     assert!(text.contains("    ~: data, but negligible (mesh noise; not checked)\n"), "{text}");
     // The wild point of 2-1 at 1.5 rad/s is where A is least symmetric.
     assert!(
