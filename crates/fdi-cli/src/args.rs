@@ -148,7 +148,7 @@ pub(crate) struct ConvertArgs {
 /// Arguments of `fdi demo`.
 #[derive(Debug, Args)]
 pub(crate) struct DemoArgs {
-    /// Directory for the model, report and HydroDyn files [default: fdi-demo].
+    /// Directory for the model, report and HydroDyn files.
     #[arg(long, value_name = "DIR", default_value = "fdi-demo")]
     pub(crate) out_dir: PathBuf,
 }

@@ -1,5 +1,8 @@
 //! The database as radiation data, value by value, and an identification as a model file.
 
+// Exact equality is meant: values pass through unchanged.
+#![allow(clippy::float_cmp)]
+
 use fdi_radiation::pipeline::{DropRequest, Plan, Selection, run};
 use fdi_radiation::{Polynomial, RationalFunction};
 

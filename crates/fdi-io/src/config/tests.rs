@@ -1,5 +1,8 @@
 //! Configuration files: parsing, the plan they give, and the errors they raise.
 
+// Exact equality is meant: values pass through unchanged.
+#![allow(clippy::float_cmp)]
+
 use fdi_radiation::pipeline::{AInf, Selection};
 use fdi_radiation::{Method, OrderRule, PassivityMode};
 

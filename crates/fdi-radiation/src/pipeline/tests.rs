@@ -8,12 +8,15 @@ use crate::{MatrixData, PassivityMode, RationalFunction};
 
 use super::*;
 
+/// A known kernel of coupling `(i, k)`.
+type Truth = ((usize, usize), RationalFunction);
+
 /// Three DOFs: diagonals of orders 2, 3, 4, a real 1-3/3-1 coupling, and 1-2/2-1 at 1e-6 of
 /// the diagonals (solver noise); the other couplings are zero. Returns the data and the kernels.
-fn body(with_a_inf: bool) -> (MatrixData, Vec<((usize, usize), RationalFunction)>) {
+fn body(with_a_inf: bool) -> (MatrixData, Vec<Truth>) {
     let omega = test_grid();
     let (n, nf) = (3, omega.len());
-    let mut truths: Vec<((usize, usize), RationalFunction)> = Vec::new();
+    let mut truths: Vec<Truth> = Vec::new();
     for i in 0..n {
         truths.push(((i, i), test_kernel(2 + i, true)));
     }
