@@ -11,7 +11,7 @@
 //! 3. **samples**: per coupling one [`SampleSet`], the frequency range and every removed
 //!    sample with its [`Removal`] reason (a drop asked for, or a wild point found by
 //!    [`clean::detect_wild_points`] when the plan asks for cleaning);
-//! 4. **identification** of every selected coupling by [`identify_matrix`] with exactly those
+//! 4. **identification** of every selected coupling by [`identify_matrix`](crate::identify_matrix) with exactly those
 //!    samples;
 //! 5. **notes**: what the user must be told although nothing failed ([`Note`]).
 //!
