@@ -11,7 +11,7 @@
 //!
 //! Builds on fdi-fit (rational frequency-response fitting) and fdi-poly (polynomials, roots,
 //! the exact passivity polynomial). Knows nothing about file formats: readers and writers live
-//! in fdi-io, which converts its databases into [`RadiationData`] / [`MatrixData`]. Sans-IO and
+//! in fdi-io, which converts its databases into [`MatrixData`] (`HydroDatabase::to_matrix_data`). Sans-IO and
 //! deterministic; the only parallelism is across couplings in [`identify_matrix`].
 //!
 //! # Entry points
@@ -25,6 +25,12 @@
 //! - [`identify_matrix`] over a [`MatrixData`], returning a [`MatrixModel`] with the assembled
 //!   [`MimoStateSpace`] and [`MatrixModel::mimo_passivity`].
 //! - [`time`]: `K(t)` from the damping by (9) and the comparison with the model's impulse response.
+//! - [`pipeline`]: the whole job on a [`MatrixData`] as a front end runs it: a typed
+//!   [`pipeline::Plan`] (couplings, A∞ source, ranges, drops, cleaning) in, an
+//!   [`pipeline::Identification`] out, with the one record of the samples each coupling was
+//!   fitted to, the notes, and [`pipeline::diagnostics`] for a report.
+//! - [`survey`]: the data checks of `fdi inspect` (symmetry, negative damping, wild points) and
+//!   the solver-noise rule the pipeline's selection uses.
 //!
 //! Conventions: `K(jω) = B(ω) + jω[A(ω) − A∞]` (eq. 10 with the sign of the original code, not
 //! the report's appendix), frequencies in rad/s, polynomial coefficients in ascending powers
