@@ -1,8 +1,10 @@
-//! Validated frequency-response data.
+//! Validated frequency-response data, and [`DataError`], the one error type for invalid input
+//! data of this crate and of fdi-radiation (which re-exports it).
 
 use num_complex::Complex64;
 
-/// Problems with the input data of a fit.
+/// Problems with input data: of a fit here, of one coupling in fdi-radiation (which
+/// re-exports this type as `fdi_radiation::DataError`).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum DataError {
@@ -12,7 +14,7 @@ pub enum DataError {
     /// The arrays have different lengths.
     #[error("{what} has {got} entries but there are {expected} frequencies")]
     LengthMismatch {
-        /// Which array.
+        /// Which array (`response`, `weights`, `added_mass`, `damping`).
         what: &'static str,
         /// Its length.
         got: usize,
@@ -22,15 +24,18 @@ pub enum DataError {
     /// A frequency, response or weight is NaN or infinite.
     #[error("non-finite {what} at index {index}: {value}")]
     NonFinite {
-        /// Which quantity (`frequency`, `response`, `weight`).
+        /// Which quantity (`frequency`, `response`, `weight`, `added mass`, `damping`).
         what: &'static str,
         /// Sample index (0-based).
         index: usize,
         /// The offending value (for a complex response, its first non-finite part).
         value: f64,
     },
-    /// A frequency is zero or negative.
-    #[error("frequency at index {index} is {value} rad/s; frequencies must be positive")]
+    /// A frequency is zero or negative (drop ω = 0 first: a radiation kernel's `K(jω)/(jω)` is
+    /// undefined there, and the fit's frequency scaling needs positive frequencies).
+    #[error(
+        "frequency at index {index} is {value} rad/s; frequencies must be positive (drop w = 0)"
+    )]
     NotPositive {
         /// Sample index (0-based).
         index: usize,
@@ -57,6 +62,25 @@ pub enum DataError {
         /// The weight found.
         value: f64,
     },
+    /// An index of a sample to drop is out of range.
+    #[error("frequency index {index} is out of range for {n_freqs} frequencies")]
+    IndexOutOfRange {
+        /// The index asked.
+        index: usize,
+        /// Number of frequencies.
+        n_freqs: usize,
+    },
+    /// A frequency range is empty or inverted.
+    #[error("invalid frequency range [{lo}, {hi}] rad/s")]
+    BadRange {
+        /// Lower end, rad/s.
+        lo: f64,
+        /// Upper end, rad/s.
+        hi: f64,
+    },
+    /// The added mass and damping are identically zero: there is nothing to identify.
+    #[error("added mass and damping are identically zero")]
+    AllZero,
 }
 
 /// Checks a frequency grid (rad/s): every value finite and positive, strictly increasing.

@@ -57,18 +57,7 @@ impl RadiationData {
             });
         }
         // The grid rules are fdi-fit's (finite, positive, strictly increasing).
-        fdi_fit::check_frequencies(&omega).map_err(|e| match e {
-            fdi_fit::DataError::NonFinite { what, index, value } => {
-                DataError::NonFinite { what, index, value }
-            }
-            fdi_fit::DataError::NotPositive { index, value } => {
-                DataError::NotPositive { index, value }
-            }
-            fdi_fit::DataError::NotIncreasing { index, value, previous } => {
-                DataError::NotIncreasing { index, value, previous }
-            }
-            _ => DataError::Empty,
-        })?;
+        fdi_fit::check_frequencies(&omega)?;
         for (what, v) in [("added mass", &added_mass), ("damping", &damping)] {
             if let Some(index) = v.iter().position(|x| !x.is_finite()) {
                 return Err(DataError::NonFinite { what, index, value: v[index] });

@@ -1,76 +1,7 @@
-//! Errors of the radiation-identification layer.
+//! Errors of the radiation-identification layer. Invalid input data are fdi-fit's
+//! [`DataError`] (one type for both layers, re-exported as `fdi_radiation::DataError`).
 
-use fdi_fit::{FitError, PolyError};
-
-/// Problems with the frequency data of one coupling.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum DataError {
-    /// No frequencies at all.
-    #[error("no frequency samples")]
-    Empty,
-    /// An array does not have one entry per frequency.
-    #[error("{what} has {got} entries but there are {expected} frequencies")]
-    LengthMismatch {
-        /// Which array (`added_mass`, `damping`).
-        what: &'static str,
-        /// Its length.
-        got: usize,
-        /// The number of frequencies.
-        expected: usize,
-    },
-    /// A value is NaN or infinite.
-    #[error("non-finite {what} at index {index}: {value}")]
-    NonFinite {
-        /// Which quantity (`frequency`, `added mass`, `damping`).
-        what: &'static str,
-        /// Sample index (0-based).
-        index: usize,
-        /// The value found.
-        value: f64,
-    },
-    /// A frequency is zero or negative (drop ω = 0 before identification: K(jω)/(jω) is undefined there).
-    #[error(
-        "frequency at index {index} is {value} rad/s; frequencies must be positive (drop w = 0)"
-    )]
-    NotPositive {
-        /// Sample index (0-based).
-        index: usize,
-        /// The frequency found.
-        value: f64,
-    },
-    /// Frequencies are not strictly increasing.
-    #[error(
-        "frequencies must be strictly increasing: index {index} has {value} rad/s after {previous} rad/s"
-    )]
-    NotIncreasing {
-        /// Sample index (0-based) of the offending frequency.
-        index: usize,
-        /// Its value, rad/s.
-        value: f64,
-        /// The frequency before it, rad/s.
-        previous: f64,
-    },
-    /// An index to drop is out of range.
-    #[error("frequency index {index} is out of range for {n_freqs} frequencies")]
-    IndexOutOfRange {
-        /// The index asked.
-        index: usize,
-        /// Number of frequencies.
-        n_freqs: usize,
-    },
-    /// A frequency range is empty or inverted.
-    #[error("invalid frequency range [{lo}, {hi}] rad/s")]
-    BadRange {
-        /// Lower end, rad/s.
-        lo: f64,
-        /// Upper end, rad/s.
-        hi: f64,
-    },
-    /// The added mass and damping are identically zero: there is nothing to identify.
-    #[error("added mass and damping are identically zero")]
-    AllZero,
-}
+use fdi_fit::{DataError, FitError, PolyError};
 
 /// Why an identification could not be carried out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

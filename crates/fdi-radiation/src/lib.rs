@@ -85,8 +85,10 @@ mod structured;
 pub mod time;
 
 pub use data::RadiationData;
-pub use error::{DataError, RadiationError};
-pub use fdi_fit::{Complex64, FitReport, Method, Polynomial, RationalFunction, Termination};
+pub use error::RadiationError;
+pub use fdi_fit::{
+    Complex64, DataError, FitReport, Method, Polynomial, RationalFunction, Termination,
+};
 pub use identify::{identify, identify_estimating_a_inf};
 pub use matrix::{
     CouplingFailure, CouplingModel, CouplingOverride, MatrixData, MatrixModel, MatrixOptions,

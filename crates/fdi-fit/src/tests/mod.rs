@@ -335,7 +335,7 @@ fn input_errors_are_typed() {
     );
     assert_eq!(
         FrequencyResponse::new(vec![0.0, 1.0, 2.0], h.clone()).unwrap_err().to_string(),
-        "frequency at index 0 is 0 rad/s; frequencies must be positive"
+        "frequency at index 0 is 0 rad/s; frequencies must be positive (drop w = 0)"
     );
     let mut bad = h.clone();
     bad[1] = Complex64::new(f64::NAN, 0.0);
