@@ -62,16 +62,67 @@ pub enum RadiationError {
         /// The order.
         order: usize,
     },
-    /// The whole-matrix input is inconsistent.
-    #[error("matrix data: {what}")]
-    Matrix {
-        /// What is wrong.
-        what: String,
+    /// A [`MatrixData`](crate::MatrixData) with no degrees of freedom.
+    #[error("matrix data: n_dofs is 0")]
+    NoDofs,
+    /// A coefficient array of a [`MatrixData`](crate::MatrixData) does not hold
+    /// `n_dofs × n_dofs × n_freqs` values.
+    #[error(
+        "matrix data: {what} has {got} values, expected {n_dofs}*{n_dofs}*{n_freqs} = {}",
+        n_dofs * n_dofs * n_freqs
+    )]
+    MatrixLength {
+        /// Which array (`added_mass`, `damping`).
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// Number of degrees of freedom.
+        n_dofs: usize,
+        /// Number of frequencies.
+        n_freqs: usize,
     },
-    /// The time grid for the impulse response is invalid.
-    #[error("invalid time grid: {what}")]
+    /// The A∞ matrix of a [`MatrixData`](crate::MatrixData) does not hold `n_dofs × n_dofs`
+    /// values.
+    #[error("matrix data: a_inf has {got} values, expected {expected}")]
+    AInfLength {
+        /// Its length.
+        got: usize,
+        /// `n_dofs × n_dofs`.
+        expected: usize,
+    },
+    /// An entry of the A∞ matrix of a [`MatrixData`](crate::MatrixData) is NaN or infinite.
+    #[error("matrix data: a_inf[{index}] is {value}")]
+    NonFiniteAInfEntry {
+        /// Row-major index of the entry.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// A [`CouplingOverride`](crate::CouplingOverride) names a coupling outside the matrix.
+    #[error("matrix data: override for coupling ({i}, {k}) with {n_dofs} DOFs")]
+    OverrideOutOfRange {
+        /// Force DOF of the override (0-based).
+        i: usize,
+        /// Motion DOF of the override (0-based).
+        k: usize,
+        /// Number of degrees of freedom.
+        n_dofs: usize,
+    },
+    /// The frequency grid of the MIMO passivity check is empty.
+    #[error("matrix data: empty frequency grid for the MIMO passivity check")]
+    EmptyGrid,
+    /// The self-adjoint eigensolver of the MIMO passivity check did not converge.
+    #[error("matrix data: eigensolver failed at {omega} rad/s: NoConvergence")]
+    Eigensolver {
+        /// The frequency, rad/s.
+        omega: f64,
+    },
+    /// The time grid asked for the impulse response is invalid.
+    #[error("invalid time grid: t_max = {t_max}, n = {n}; need t_max > 0 and n >= 2")]
     TimeGrid {
-        /// What is wrong.
-        what: String,
+        /// The final time asked, s.
+        t_max: f64,
+        /// The number of times asked.
+        n: usize,
     },
 }

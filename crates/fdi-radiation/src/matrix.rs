@@ -30,7 +30,9 @@ impl MatrixData {
     ///
     /// # Errors
     ///
-    /// [`RadiationError::Matrix`] for inconsistent lengths or non-finite A∞,
+    /// [`RadiationError::NoDofs`], [`RadiationError::MatrixLength`],
+    /// [`RadiationError::AInfLength`] for inconsistent lengths,
+    /// [`RadiationError::NonFiniteAInfEntry`] for non-finite A∞,
     /// [`RadiationError::Data`] for invalid frequencies or non-finite values.
     pub fn new(
         n_dofs: usize,
@@ -42,26 +44,24 @@ impl MatrixData {
         let nf = omega.len();
         let expected = n_dofs * n_dofs * nf;
         if n_dofs == 0 {
-            return Err(RadiationError::Matrix { what: "n_dofs is 0".into() });
+            return Err(RadiationError::NoDofs);
         }
         for (what, v) in [("added_mass", &added_mass), ("damping", &damping)] {
             if v.len() != expected {
-                return Err(RadiationError::Matrix {
-                    what: format!(
-                        "{what} has {} values, expected {n_dofs}*{n_dofs}*{nf} = {expected}",
-                        v.len()
-                    ),
+                return Err(RadiationError::MatrixLength {
+                    what,
+                    got: v.len(),
+                    n_dofs,
+                    n_freqs: nf,
                 });
             }
         }
         if let Some(a) = &a_inf {
             if a.len() != n_dofs * n_dofs {
-                return Err(RadiationError::Matrix {
-                    what: format!("a_inf has {} values, expected {}", a.len(), n_dofs * n_dofs),
-                });
+                return Err(RadiationError::AInfLength { got: a.len(), expected: n_dofs * n_dofs });
             }
             if let Some(idx) = a.iter().position(|v| !v.is_finite()) {
-                return Err(RadiationError::Matrix { what: format!("a_inf[{idx}] is {}", a[idx]) });
+                return Err(RadiationError::NonFiniteAInfEntry { index: idx, value: a[idx] });
             }
         }
         // Frequencies and values are validated like a single coupling.
@@ -250,7 +250,7 @@ pub struct MatrixModel {
 ///
 /// # Errors
 ///
-/// [`RadiationError::Matrix`] for an override outside the matrix. Failures of single couplings
+/// [`RadiationError::OverrideOutOfRange`] for an override outside the matrix. Failures of single couplings
 /// do not stop the others; they are listed in [`MatrixModel::failures`].
 pub fn identify_matrix(
     data: &MatrixData,
@@ -273,9 +273,7 @@ pub fn identify_matrix_with_progress(
     let n = data.n_dofs();
     for o in &options.overrides {
         if o.i >= n || o.k >= n {
-            return Err(RadiationError::Matrix {
-                what: format!("override for coupling ({}, {}) with {n} DOFs", o.i, o.k),
-            });
+            return Err(RadiationError::OverrideOutOfRange { i: o.i, k: o.k, n_dofs: n });
         }
     }
     let mut zero_couplings = Vec::new();
@@ -454,12 +452,11 @@ impl MatrixModel {
     ///
     /// # Errors
     ///
-    /// [`RadiationError::Matrix`] for an empty grid or if the eigensolver fails.
+    /// [`RadiationError::EmptyGrid`] for an empty grid, [`RadiationError::Eigensolver`] if the
+    /// eigensolver fails.
     pub fn mimo_passivity(&self, omega: &[f64]) -> Result<MimoPassivity, RadiationError> {
         if omega.is_empty() {
-            return Err(RadiationError::Matrix {
-                what: "empty frequency grid for the MIMO passivity check".into(),
-            });
+            return Err(RadiationError::EmptyGrid);
         }
         let n = self.n_dofs;
         let mut min_eigenvalue = Vec::with_capacity(omega.len());
@@ -475,9 +472,10 @@ impl MatrixModel {
                     (false, true) => h.im,
                 }
             });
-            let ev = emb.self_adjoint_eigenvalues(Side::Lower).map_err(|e| {
-                RadiationError::Matrix { what: format!("eigensolver failed at {w} rad/s: {e:?}") }
-            })?;
+            // faer's only failure is `EvdError::NoConvergence`.
+            let ev = emb
+                .self_adjoint_eigenvalues(Side::Lower)
+                .map_err(|_| RadiationError::Eigensolver { omega: w })?;
             min_eigenvalue.push(ev.iter().copied().fold(f64::INFINITY, f64::min));
         }
         let (idx, min) = min_eigenvalue

@@ -187,9 +187,7 @@ pub fn sine_integral(x: f64) -> f64 {
 /// [`RadiationError::TimeGrid`] unless `t_max > 0` is finite and `n >= 2`.
 pub fn time_grid(t_max: f64, n: usize) -> Result<Vec<f64>, RadiationError> {
     if !(t_max.is_finite() && t_max > 0.0) || n < 2 {
-        return Err(RadiationError::TimeGrid {
-            what: format!("t_max = {t_max}, n = {n}; need t_max > 0 and n >= 2"),
-        });
+        return Err(RadiationError::TimeGrid { t_max, n });
     }
     Ok((0..n).map(|k| t_max * k as f64 / (n - 1) as f64).collect())
 }

@@ -145,6 +145,10 @@ fn overrides_fix_orders_drop_points_restrict_ranges_and_skip() {
         identify_matrix(&data, &bad).unwrap_err().to_string(),
         "matrix data: override for coupling (6, 0) with 6 DOFs"
     );
+    assert_eq!(
+        identify_matrix(&data, &bad).unwrap_err(),
+        RadiationError::OverrideOutOfRange { i: 6, k: 0, n_dofs: 6 }
+    );
 }
 
 fn assembled_check(m: &MatrixModel) {
@@ -217,7 +221,7 @@ fn mimo_passivity_is_the_minimum_eigenvalue_of_the_hermitian_part() {
     }
     assert_eq!(p.min, p.min_eigenvalue.iter().copied().fold(f64::INFINITY, f64::min));
     assert_eq!(p.passive_on_grid, p.min >= 0.0);
-    assert!(m.mimo_passivity(&[]).is_err());
+    assert_eq!(m.mimo_passivity(&[]).unwrap_err(), RadiationError::EmptyGrid);
 }
 
 #[test]
@@ -235,6 +239,15 @@ fn matrix_data_validation_names_the_problem() {
     );
     let mut b = vec![0.0; 8];
     b[5] = f64::NAN;
-    let e = MatrixData::new(2, omega, vec![0.0; 8], b, None).unwrap_err();
+    let e = MatrixData::new(2, omega.clone(), vec![0.0; 8], b, None).unwrap_err();
     assert_eq!(e.to_string(), "non-finite damping at index 5: NaN");
+    // The variants carry the values.
+    let e = MatrixData::new(0, omega.clone(), vec![], vec![], None).unwrap_err();
+    assert_eq!(e, RadiationError::NoDofs);
+    let e = MatrixData::new(2, omega.clone(), vec![0.0; 8], vec![0.0; 9], None).unwrap_err();
+    assert_eq!(e, RadiationError::MatrixLength { what: "damping", got: 9, n_dofs: 2, n_freqs: 2 });
+    let a_inf = Some(vec![1.0, f64::INFINITY, 0.0, 1.0]);
+    let e = MatrixData::new(2, omega, vec![0.0; 8], vec![0.0; 8], a_inf).unwrap_err();
+    assert_eq!(e, RadiationError::NonFiniteAInfEntry { index: 1, value: f64::INFINITY });
+    assert_eq!(e.to_string(), "matrix data: a_inf[1] is inf");
 }

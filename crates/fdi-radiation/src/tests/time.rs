@@ -6,7 +6,7 @@ use super::{synth, test_kernel};
 use crate::time::{
     Tail, compare_impulse, default_time_grid, retardation_from_damping, sine_integral, time_grid,
 };
-use crate::{Complex64, RadiationOptions, identify};
+use crate::{Complex64, RadiationError, RadiationOptions, identify};
 
 #[test]
 fn sine_integral_matches_reference_values() {
@@ -115,5 +115,6 @@ fn time_grid_rejects_bad_input() {
         time_grid(0.0, 10).unwrap_err().to_string(),
         "invalid time grid: t_max = 0, n = 10; need t_max > 0 and n >= 2"
     );
+    assert_eq!(time_grid(1.0, 1).unwrap_err(), RadiationError::TimeGrid { t_max: 1.0, n: 1 });
     assert!(retardation_from_damping(&[1.0, 0.5], &[0.0, 0.0], &[0.0], Tail::Truncate).is_err());
 }
