@@ -42,10 +42,12 @@
 mod data;
 mod engine;
 pub mod lstsq;
+mod names;
 
 pub use data::{DataError, FrequencyResponse, check_frequencies};
 pub use engine::{fit, fit_numerator, rel_rms_error, spread_poles};
 pub use fdi_poly::{Complex64, PolyError, Polynomial, RationalFunction};
+pub use names::{UnknownName, from_name};
 
 /// Estimation method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -63,6 +65,16 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, in the order of the command line's help.
+    ///
+    /// ```
+    /// use fdi_fit::Method;
+    ///
+    /// let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    /// assert_eq!(names, ["levy", "sk", "gn"]);
+    /// ```
+    pub const ALL: [Method; 3] = [Method::Levy, Method::SanathananKoerner, Method::GaussNewton];
+
     /// Short name, as on the command line (`levy`, `sk`, `gn`).
     pub fn name(self) -> &'static str {
         match self {
@@ -70,6 +82,37 @@ impl Method {
             Method::SanathananKoerner => "sk",
             Method::GaussNewton => "gn",
         }
+    }
+
+    /// One-line help, as the command line's `--help` shows it.
+    ///
+    /// ```
+    /// assert_eq!(fdi_fit::Method::Levy.description(), "Levy's linearised least squares (one solve)");
+    /// ```
+    pub fn description(self) -> &'static str {
+        match self {
+            Method::Levy => "Levy's linearised least squares (one solve)",
+            Method::SanathananKoerner => "Sanathanan–Koerner iteration (default)",
+            Method::GaussNewton => {
+                "Gauss–Newton / Levenberg–Marquardt on the output error, started from SK"
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = UnknownName;
+
+    /// Parses a [`Method::name`], ignoring ASCII case.
+    ///
+    /// ```
+    /// use fdi_fit::Method;
+    ///
+    /// assert_eq!("GN".parse::<Method>(), Ok(Method::GaussNewton));
+    /// assert!("newton".parse::<Method>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        from_name("method", s, &Method::ALL, Method::name)
     }
 }
 

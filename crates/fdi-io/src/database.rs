@@ -1,5 +1,6 @@
 //! The in-memory hydrodynamic database every reader produces.
 
+use fdi_radiation::{UnknownName, from_name};
 use serde::{Deserialize, Serialize};
 
 /// A square matrix of `n × n` real values in row-major order (`[i * n + k]`).
@@ -101,6 +102,17 @@ pub enum Format {
 }
 
 impl Format {
+    /// Every format, in the order of the command line's help.
+    ///
+    /// ```
+    /// use fdi_io::Format;
+    ///
+    /// let names: Vec<&str> = Format::ALL.iter().map(|f| f.name()).collect();
+    /// assert_eq!(names, ["wamit", "veres", "nemoh", "capytaine", "csv", "json"]);
+    /// ```
+    pub const ALL: [Format; 6] =
+        [Format::Wamit, Format::Veres, Format::Nemoh, Format::Capytaine, Format::Csv, Format::Json];
+
     /// Lowercase name as used on the command line (`--format wamit`).
     pub fn name(self) -> &'static str {
         match self {
@@ -111,6 +123,41 @@ impl Format {
             Format::Csv => "csv",
             Format::Json => "json",
         }
+    }
+
+    /// One-line help, as the command line's `--help` shows it.
+    ///
+    /// ```
+    /// assert_eq!(fdi_io::Format::Veres.description(), "ShipX/VERES `.re7`");
+    /// ```
+    pub fn description(self) -> &'static str {
+        match self {
+            Format::Wamit => "WAMIT `.1` (with `.out`/`.cfg` beside it)",
+            Format::Veres => "ShipX/VERES `.re7`",
+            Format::Nemoh => "Nemoh `RadiationCoefficients.tec`",
+            Format::Capytaine => "Capytaine NetCDF `.nc`",
+            Format::Csv => "fdi's CSV layout (docs/hydro-db-csv.md)",
+            Format::Json => "fdi's tool-neutral JSON (docs/hydro-db-json.md)",
+        }
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = UnknownName;
+
+    /// Parses a [`Format::name`], ignoring ASCII case.
+    ///
+    /// ```
+    /// use fdi_io::Format;
+    ///
+    /// assert_eq!("Capytaine".parse::<Format>(), Ok(Format::Capytaine));
+    /// assert_eq!(
+    ///     "hdf5".parse::<Format>().unwrap_err().to_string(),
+    ///     "unknown format `hdf5`; expected one of: wamit, veres, nemoh, capytaine, csv, json"
+    /// );
+    /// ```
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        from_name("format", s, &Format::ALL, Format::name)
     }
 }
 

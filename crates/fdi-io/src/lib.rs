@@ -75,4 +75,6 @@ pub mod wamit;
 pub use atomic::write_atomic;
 pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
 pub use error::{ReadError, ReadErrorKind};
+/// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
+pub use fdi_radiation::UnknownName;
 pub use read::{ReadOptions, detect, read};

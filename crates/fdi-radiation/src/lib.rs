@@ -88,6 +88,7 @@ pub use data::RadiationData;
 pub use error::RadiationError;
 pub use fdi_fit::{
     Complex64, DataError, FitReport, Method, Polynomial, RationalFunction, Termination,
+    UnknownName, from_name,
 };
 pub use identify::{identify, identify_estimating_a_inf};
 pub use matrix::{

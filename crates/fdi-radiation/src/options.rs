@@ -1,6 +1,6 @@
 //! Options of the per-coupling identification.
 
-use fdi_fit::Method;
+use fdi_fit::{Method, UnknownName, from_name};
 
 use crate::RadiationError;
 
@@ -18,6 +18,37 @@ pub enum OrderRule {
 }
 
 impl OrderRule {
+    /// Every rule.
+    ///
+    /// ```
+    /// use fdi_radiation::OrderRule;
+    ///
+    /// let names: Vec<&str> = OrderRule::ALL.iter().map(|r| r.name()).collect();
+    /// assert_eq!(names, ["both", "either"]);
+    /// assert_eq!("Either".parse::<OrderRule>(), Ok(OrderRule::Either));
+    /// assert_eq!(
+    ///     "all".parse::<OrderRule>().unwrap_err().to_string(),
+    ///     "unknown order rule `all`; expected one of: both, either"
+    /// );
+    /// ```
+    pub const ALL: [OrderRule; 2] = [OrderRule::Both, OrderRule::Either];
+
+    /// Name, as on the command line (`both`, `either`).
+    pub fn name(self) -> &'static str {
+        match self {
+            OrderRule::Both => "both",
+            OrderRule::Either => "either",
+        }
+    }
+
+    /// One-line help, as the command line's `--help` shows it.
+    pub fn description(self) -> &'static str {
+        match self {
+            OrderRule::Both => "Both R² of A and B must reach the threshold (default)",
+            OrderRule::Either => "Either R² reaching it suffices (the original toolbox's loop)",
+        }
+    }
+
     /// Whether `(r2_a, r2_b)` satisfies the rule for threshold `threshold`.
     pub fn accepts(self, r2_a: f64, r2_b: f64, threshold: f64) -> bool {
         match self {
@@ -43,6 +74,78 @@ pub enum PassivityMode {
     /// As `Check`, and if the chosen model is not passive, re-estimate its numerator for the fixed
     /// denominator under the constraint `Re K(jω) ≥ 0`, reporting the loss of accuracy.
     Enforce,
+}
+
+impl std::str::FromStr for OrderRule {
+    type Err = UnknownName;
+
+    /// Parses an [`OrderRule::name`], ignoring ASCII case.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        from_name("order rule", s, &OrderRule::ALL, OrderRule::name)
+    }
+}
+
+impl PassivityMode {
+    /// Every mode, [`PassivityMode::Ignore`] included.
+    pub const ALL: [PassivityMode; 4] = [
+        PassivityMode::Ignore,
+        PassivityMode::Check,
+        PassivityMode::Select,
+        PassivityMode::Enforce,
+    ];
+
+    /// The modes offered to users (the command line's `--passivity`): every mode but
+    /// [`PassivityMode::Ignore`], which only library callers (and tests) choose.
+    ///
+    /// ```
+    /// use fdi_radiation::PassivityMode;
+    ///
+    /// let names: Vec<&str> = PassivityMode::USER_FACING.iter().map(|m| m.name()).collect();
+    /// assert_eq!(names, ["check", "select", "enforce"]);
+    /// assert!(!PassivityMode::Ignore.is_user_facing());
+    /// assert_eq!("ENFORCE".parse::<PassivityMode>(), Ok(PassivityMode::Enforce));
+    /// ```
+    pub const USER_FACING: [PassivityMode; 3] =
+        [PassivityMode::Check, PassivityMode::Select, PassivityMode::Enforce];
+
+    /// Name, as on the command line (`check`, `select`, `enforce`; `ignore` for
+    /// [`PassivityMode::Ignore`]).
+    pub fn name(self) -> &'static str {
+        match self {
+            PassivityMode::Ignore => "ignore",
+            PassivityMode::Check => "check",
+            PassivityMode::Select => "select",
+            PassivityMode::Enforce => "enforce",
+        }
+    }
+
+    /// One-line help, as the command line's `--help` shows it.
+    pub fn description(self) -> &'static str {
+        match self {
+            PassivityMode::Ignore => "No test",
+            PassivityMode::Check => "Exact test of every diagonal model, reported",
+            PassivityMode::Select => "The lowest order meeting R² that is also passive",
+            PassivityMode::Enforce => {
+                "Make non-passive diagonal models passive with the least loss of accuracy"
+            }
+        }
+    }
+
+    /// Whether the mode is one of [`PassivityMode::USER_FACING`].
+    pub fn is_user_facing(self) -> bool {
+        Self::USER_FACING.contains(&self)
+    }
+}
+
+impl std::str::FromStr for PassivityMode {
+    type Err = UnknownName;
+
+    /// Parses a [`PassivityMode::name`] of [`PassivityMode::ALL`] (`ignore` included), ignoring
+    /// ASCII case; a user interface that offers only [`PassivityMode::USER_FACING`] checks
+    /// [`PassivityMode::is_user_facing`] itself.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        from_name("passivity mode", s, &PassivityMode::ALL, PassivityMode::name)
+    }
 }
 
 /// Frequency weighting of the initial Sanathanan–Koerner fit.

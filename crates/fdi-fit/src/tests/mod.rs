@@ -455,3 +455,14 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn method_names_round_trip() {
+    for m in Method::ALL {
+        assert_eq!(m.name().parse::<Method>(), Ok(m));
+        assert_eq!(m.name().to_uppercase().parse::<Method>(), Ok(m));
+        assert!(!m.description().ends_with('.'));
+    }
+    let e = "".parse::<Method>().unwrap_err();
+    assert_eq!(e.expected, ["levy", "sk", "gn"]);
+}

@@ -148,3 +148,13 @@ fn real_files_read_by_detection() {
         assert_eq!(back, db, "{rel} through JSON");
     }
 }
+
+#[test]
+fn format_names_round_trip() {
+    for f in Format::ALL {
+        assert_eq!(f.name().parse::<Format>(), Ok(f));
+        assert_eq!(f.name().to_uppercase().parse::<Format>(), Ok(f));
+        assert!(!f.description().ends_with('.'));
+    }
+    assert_eq!("auto".parse::<Format>().unwrap_err().given, "auto");
+}

@@ -2,7 +2,8 @@
 
 use super::{synth, test_grid, test_kernel};
 use crate::{
-    DataError, RadiationData, RadiationError, RadiationOptions, identify, identify_estimating_a_inf,
+    DataError, OrderRule, PassivityMode, RadiationData, RadiationError, RadiationOptions, identify,
+    identify_estimating_a_inf,
 };
 
 #[test]
@@ -107,4 +108,21 @@ fn the_search_stops_when_the_data_run_out() {
     o.r2_threshold = 1.0;
     let m = identify(&data, 1.0, &o).unwrap();
     assert_eq!(m.order_scan.last().unwrap().order, 5);
+}
+
+#[test]
+fn option_names_round_trip() {
+    for m in PassivityMode::ALL {
+        assert_eq!(m.name().parse::<PassivityMode>(), Ok(m));
+        assert_eq!(m.is_user_facing(), m != PassivityMode::Ignore);
+        assert!(!m.description().ends_with('.'));
+    }
+    for r in OrderRule::ALL {
+        assert_eq!(r.name().parse::<OrderRule>(), Ok(r));
+        assert!(!r.description().ends_with('.'));
+    }
+    assert_eq!(
+        "always".parse::<PassivityMode>().unwrap_err().to_string(),
+        "unknown passivity mode `always`; expected one of: ignore, check, select, enforce"
+    );
 }
