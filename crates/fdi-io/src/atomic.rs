@@ -4,13 +4,13 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::error::{ReadError, ReadErrorKind};
+use crate::error::{WriteError, WriteErrorKind};
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same directory (so the rename
 /// stays on one file system), flushed to disk, then renamed over `path`.
 ///
 /// # Errors
-/// [`ReadErrorKind::Io`] naming `path` when the directory does not exist or is not writable, or
+/// [`WriteErrorKind::Io`] naming `path` when the directory does not exist or is not writable, or
 /// the write or rename fails; the temporary file is then removed and `path` is unchanged.
 ///
 /// # Examples
@@ -21,15 +21,13 @@ use crate::error::{ReadError, ReadErrorKind};
 /// assert_eq!(std::fs::read(&path)?, b"{}\n");
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let fail = |what: &str, err: &std::io::Error| ReadError {
-        path: Some(path.to_path_buf()),
-        line: None,
-        kind: ReadErrorKind::Io(format!("{what}: {err}")),
+    let fail = |what: &str, err: &std::io::Error| {
+        WriteError::new(WriteErrorKind::Io(format!("{what}: {err}"))).with_path(path)
     };
     let mut tmp = temp_file_in(dir, ".tmp")
         .map_err(|e| fail(&format!("cannot create a temporary file in `{}`", dir.display()), &e))?;

@@ -1,9 +1,10 @@
-//! The error type of every reader and writer: what went wrong, and where.
+//! The error types of the readers ([`ReadError`]) and of the writers ([`WriteError`]): what
+//! went wrong, and where.
 
 use std::fmt;
 use std::path::PathBuf;
 
-/// A read or write failure, naming the file and the line when known.
+/// A read failure, naming the file and the line when known.
 ///
 /// `parse_*` functions fill in the line; `read_*` wrappers add the path. Displayed as
 /// `path:line: message`, e.g. `fpso.1:1043: expected 5 columns \`PER I J A B\`, found 3`.
@@ -17,7 +18,7 @@ pub struct ReadError {
     pub kind: ReadErrorKind,
 }
 
-/// What went wrong while reading or writing.
+/// What went wrong while reading.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ReadErrorKind {
@@ -123,3 +124,126 @@ impl fmt::Display for ReadError {
 }
 
 impl std::error::Error for ReadError {}
+
+/// A write failure (of a model, a state-space file, a MAT-file, a CSV or JSON document),
+/// naming the file when known.
+///
+/// `to_*` functions (text or bytes in memory) leave the path empty; `write_*` functions add it.
+/// Displayed as `path: message`, e.g. `model.json: invalid couplings[0].den: not monic: leading
+/// coefficient 2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WriteError {
+    /// File concerned, when writing to a file.
+    pub path: Option<PathBuf>,
+    /// What went wrong.
+    pub kind: WriteErrorKind,
+}
+
+/// What went wrong while writing.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WriteErrorKind {
+    /// The operating system refused (missing directory, permission, failed rename, ...).
+    #[error("{0}")]
+    Io(String),
+    /// A value is out of its valid range, or a shape does not match.
+    #[error("invalid {what}: {detail}")]
+    Invalid {
+        /// The quantity concerned (a field path such as `couplings[2].den`, a matrix name).
+        what: String,
+        /// Why it is invalid.
+        detail: String,
+    },
+    /// A number is NaN or infinite where a finite value is required.
+    #[error("non-finite value {value} in {what}")]
+    NonFinite {
+        /// The quantity concerned (a field path, a matrix entry such as `C[3][2]`).
+        what: String,
+        /// The value found.
+        value: f64,
+    },
+    /// Two parts of what is written contradict each other (a state grouped under a DOF whose
+    /// velocity does not drive it, ...).
+    #[error("inconsistent data: {0}")]
+    Inconsistent(String),
+    /// A model names another schema than `fdi-model`.
+    #[error("unrecognised format: {0}")]
+    UnknownSchema(String),
+    /// A model has a schema version this build does not write.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+    /// The encoder failed (serde_json, rmp-serde, matrw).
+    #[error("invalid {what}: {detail}")]
+    Serialize {
+        /// What was being encoded (`model`, `matrix`, `cell array`, ...).
+        what: String,
+        /// The encoder's message.
+        detail: String,
+    },
+}
+
+impl WriteError {
+    /// An error without a path yet.
+    pub fn new(kind: WriteErrorKind) -> Self {
+        WriteError { path: None, kind }
+    }
+
+    /// A [`WriteErrorKind::Invalid`] without a path yet.
+    pub fn invalid(what: impl Into<String>, detail: impl Into<String>) -> Self {
+        WriteError::new(WriteErrorKind::Invalid { what: what.into(), detail: detail.into() })
+    }
+
+    /// A [`WriteErrorKind::NonFinite`] without a path yet.
+    pub fn non_finite(what: impl Into<String>, value: f64) -> Self {
+        WriteError::new(WriteErrorKind::NonFinite { what: what.into(), value })
+    }
+
+    /// A [`WriteErrorKind::Serialize`] without a path yet.
+    pub fn serialize(what: impl Into<String>, detail: impl fmt::Display) -> Self {
+        WriteError::new(WriteErrorKind::Serialize { what: what.into(), detail: detail.to_string() })
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, err: &std::io::Error) -> Self {
+        WriteError { path: Some(path.into()), kind: WriteErrorKind::Io(err.to_string()) }
+    }
+
+    /// The same error, attributed to `path` (kept if already set).
+    pub fn with_path(mut self, path: impl Into<PathBuf>) -> Self {
+        if self.path.is_none() {
+            self.path = Some(path.into());
+        }
+        self
+    }
+}
+
+impl fmt::Display for WriteError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.path {
+            Some(p) => write!(f, "{}: {}", p.display(), self.kind),
+            None => write!(f, "{}", self.kind),
+        }
+    }
+}
+
+impl std::error::Error for WriteError {}
+
+/// A model file read back is checked by the same
+/// [`ModelFile::validate`](crate::model::ModelFile::validate) as one about to be written; its
+/// findings become read errors with the same message.
+impl From<WriteError> for ReadError {
+    fn from(e: WriteError) -> Self {
+        let kind = match e.kind {
+            WriteErrorKind::Io(m) => ReadErrorKind::Io(m),
+            WriteErrorKind::Invalid { what, detail }
+            | WriteErrorKind::Serialize { what, detail } => ReadErrorKind::Invalid { what, detail },
+            WriteErrorKind::NonFinite { what, value } => {
+                ReadErrorKind::NonFinite { what, value: value.to_string() }
+            }
+            WriteErrorKind::Inconsistent(m) => ReadErrorKind::Inconsistent(m),
+            WriteErrorKind::UnknownSchema(m) => ReadErrorKind::UnknownFormat(m),
+            WriteErrorKind::Unsupported(m) => ReadErrorKind::Unsupported(m),
+        };
+        ReadError { path: e.path, line: None, kind }
+    }
+}

@@ -196,7 +196,7 @@ proptest! {
 
     #[test]
     fn json_never_panics(muts in prop::collection::vec(mutation(), 1..4)) {
-        let seed = neutral::to_json(&crate::testutil::sample(1, 0, 2));
+        let seed = neutral::to_json(&crate::testutil::sample(1, 0, 2)).unwrap();
         let text = mutate(&seed, &muts);
         if let Ok(db) = neutral::parse(&text) {
             prop_assert_eq!(well_formed(&db), Ok(()));

@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::atomic::write_atomic;
-use crate::error::{ReadError, ReadErrorKind};
+use crate::error::{WriteError, WriteErrorKind};
 use crate::model::StateSpaceFile;
 
 #[cfg(test)]
@@ -63,9 +63,9 @@ impl StateSpaceBlocks {
     /// the couplings keep their order in `states_per_coupling`).
     ///
     /// # Errors
-    /// [`ReadErrorKind::Invalid`] when `states_per_coupling` does not cover the states with
+    /// [`WriteErrorKind::Invalid`] when `states_per_coupling` does not cover the states with
     /// contiguous, non-overlapping blocks, or a shape does not match `n_dofs`.
-    pub fn from_state_space(ss: &StateSpaceFile, n_dofs: usize) -> Result<Self, ReadError> {
+    pub fn from_state_space(ss: &StateSpaceFile, n_dofs: usize) -> Result<Self, WriteError> {
         let n = ss.n_states;
         shape("A", &ss.a, n, n)?;
         shape("B", &ss.b, n, n_dofs)?;
@@ -77,13 +77,13 @@ impl StateSpaceBlocks {
         for &b in &order {
             let blk = &ss.states_per_coupling[b];
             if blk.k == 0 || blk.k > n_dofs {
-                return Err(invalid(
+                return Err(WriteError::invalid(
                     format!("motion DOF {} of a state block", blk.k),
                     format!("outside 1..={n_dofs}"),
                 ));
             }
             let end = blk.start.checked_add(blk.n_states).filter(|&e| e <= n).ok_or_else(|| {
-                invalid(
+                WriteError::invalid(
                     "state block",
                     format!("states {}+{} beyond n_states = {n}", blk.start, blk.n_states),
                 )
@@ -94,11 +94,17 @@ impl StateSpaceBlocks {
         let mut seen = vec![false; n];
         for &p in &perm {
             if std::mem::replace(&mut seen[p], true) {
-                return Err(invalid("state blocks", format!("state {p} belongs to two couplings")));
+                return Err(WriteError::invalid(
+                    "state blocks",
+                    format!("state {p} belongs to two couplings"),
+                ));
             }
         }
         if perm.len() != n {
-            return Err(invalid("state blocks", format!("cover {} of the {n} states", perm.len())));
+            return Err(WriteError::invalid(
+                "state blocks",
+                format!("cover {} of the {n} states", perm.len()),
+            ));
         }
         Ok(StateSpaceBlocks {
             n_dofs,
@@ -117,13 +123,13 @@ impl StateSpaceBlocks {
     /// Checks shapes, finiteness, the DOF count (a multiple of 6) and the grouping by motion DOF.
     ///
     /// # Errors
-    /// [`ReadErrorKind::Invalid`], [`ReadErrorKind::NonFinite`] or
-    /// [`ReadErrorKind::Inconsistent`] naming the matrix and the entry.
-    pub fn validate(&self) -> Result<(), ReadError> {
+    /// [`WriteErrorKind::Invalid`], [`WriteErrorKind::NonFinite`] or
+    /// [`WriteErrorKind::Inconsistent`] naming the matrix and the entry.
+    pub fn validate(&self) -> Result<(), WriteError> {
         let n = self.n_states();
         let m = self.n_dofs;
         if m == 0 || !m.is_multiple_of(6) {
-            return Err(invalid(
+            return Err(WriteError::invalid(
                 "number of DOFs",
                 format!(
                     "{m} is not 6 per body (HydroDyn's state-space radiation takes rigid bodies only)"
@@ -131,7 +137,7 @@ impl StateSpaceBlocks {
             ));
         }
         if n == 0 {
-            return Err(invalid("state-space model", "no states"));
+            return Err(WriteError::invalid("state-space model", "no states"));
         }
         shape("A", &self.a, n, n)?;
         shape("B", &self.b, n, m)?;
@@ -139,22 +145,22 @@ impl StateSpaceBlocks {
         for (name, rows) in [("A", &self.a), ("B", &self.b), ("C", &self.c)] {
             for (r, row) in rows.iter().enumerate() {
                 if let Some(c) = row.iter().position(|v| !v.is_finite()) {
-                    return Err(ReadError::new(ReadErrorKind::NonFinite {
-                        what: format!("{name}[{}][{}]", r + 1, c + 1),
-                        value: row[c].to_string(),
-                    }));
+                    return Err(WriteError::non_finite(
+                        format!("{name}[{}][{}]", r + 1, c + 1),
+                        row[c],
+                    ));
                 }
             }
         }
         if self.states_per_dof.len() != m {
-            return Err(invalid(
+            return Err(WriteError::invalid(
                 "states per DOF",
                 format!("{} counts for {m} DOFs", self.states_per_dof.len()),
             ));
         }
         let total: usize = self.states_per_dof.iter().sum();
         if total != n {
-            return Err(invalid(
+            return Err(WriteError::invalid(
                 "states per DOF",
                 format!("sum to {total}, but there are {n} states"),
             ));
@@ -163,7 +169,7 @@ impl StateSpaceBlocks {
         for (k, &count) in self.states_per_dof.iter().enumerate() {
             for s in start..start + count {
                 if let Some(col) = (0..m).find(|&col| col != k && self.b[s][col] != 0.0) {
-                    return Err(ReadError::new(ReadErrorKind::Inconsistent(format!(
+                    return Err(WriteError::new(WriteErrorKind::Inconsistent(format!(
                         "state {} is in the block of DOF {} but B[{}][{}] = {} is not zero: states must be \
                          grouped by the motion DOF that drives them",
                         s + 1,
@@ -180,19 +186,15 @@ impl StateSpaceBlocks {
     }
 }
 
-fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
-    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
-}
-
-fn shape(name: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<(), ReadError> {
+fn shape(name: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<(), WriteError> {
     if rows.len() != n_rows {
-        return Err(invalid(
+        return Err(WriteError::invalid(
             format!("matrix {name}"),
             format!("{} rows, expected {n_rows}", rows.len()),
         ));
     }
     match rows.iter().position(|r| r.len() != n_cols) {
-        Some(r) => Err(invalid(
+        Some(r) => Err(WriteError::invalid(
             format!("matrix {name}"),
             format!("row {} has {} columns, expected {n_cols}", r + 1, rows[r].len()),
         )),
@@ -226,7 +228,7 @@ fn push_row(out: &mut String, values: impl Iterator<Item = f64>) {
 ///
 /// # Errors
 /// As [`StateSpaceBlocks::validate`].
-pub fn to_ss_string(title: &str, blocks: &StateSpaceBlocks) -> Result<String, ReadError> {
+pub fn to_ss_string(title: &str, blocks: &StateSpaceBlocks) -> Result<String, WriteError> {
     blocks.validate()?;
     let m = blocks.n_dofs;
     let mut out = String::new();
@@ -255,8 +257,8 @@ pub fn to_ss_string(title: &str, blocks: &StateSpaceBlocks) -> Result<String, Re
 /// Writes the `.ss` file atomically (temporary file in the same directory, then rename).
 ///
 /// # Errors
-/// As [`to_ss_string`] (nothing is written then), or [`ReadErrorKind::Io`].
-pub fn write_ss(path: &Path, title: &str, blocks: &StateSpaceBlocks) -> Result<(), ReadError> {
+/// As [`to_ss_string`] (nothing is written then), or [`WriteErrorKind::Io`].
+pub fn write_ss(path: &Path, title: &str, blocks: &StateSpaceBlocks) -> Result<(), WriteError> {
     let text = to_ss_string(title, blocks).map_err(|e| e.with_path(path))?;
     write_atomic(path, text.as_bytes())
 }

@@ -2,7 +2,8 @@
 //!
 //! Builds on fdi-radiation for the model types it writes; every reader produces one
 //! [`HydroDatabase`] (dimensional SI, ascending frequencies, `(force, motion)` index order,
-//! the producing code's axes). Errors are [`ReadError`]s that name the file and the line.
+//! the producing code's axes). Readers fail with [`ReadError`]s that name the file and the
+//! line, writers with [`WriteError`]s that name the file.
 //!
 //! # Readers
 //! [`read`] detects the format ([`detect`]: by content, then extension) and passes the
@@ -74,7 +75,7 @@ pub mod wamit;
 
 pub use atomic::write_atomic;
 pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
-pub use error::{ReadError, ReadErrorKind};
+pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 /// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
 pub use fdi_radiation::UnknownName;
 pub use read::{ReadOptions, detect, read};

@@ -23,7 +23,7 @@ use std::path::Path;
 
 use matrw::{CellArray, MatFile, MatVariable, MatlabType, NumericArray, matvar};
 
-use crate::error::{ReadError, ReadErrorKind};
+use crate::error::{WriteError, WriteErrorKind};
 
 #[cfg(test)]
 mod tests;
@@ -56,36 +56,32 @@ pub struct MssRadiation {
     pub couplings: Vec<CouplingRealisation>,
 }
 
-fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
-    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
-}
-
 impl MssRadiation {
     /// Checks shapes, indices and finiteness.
     ///
     /// # Errors
-    /// [`ReadErrorKind::Invalid`] or [`ReadErrorKind::NonFinite`] naming the coupling.
-    pub fn validate(&self) -> Result<(), ReadError> {
+    /// [`WriteErrorKind::Invalid`] or [`WriteErrorKind::NonFinite`] naming the coupling.
+    pub fn validate(&self) -> Result<(), WriteError> {
         let n = self.n_dofs;
         if n == 0 {
-            return Err(invalid("number of DOFs", "0"));
+            return Err(WriteError::invalid("number of DOFs", "0"));
         }
         if self.ma.len() != n || self.ma.iter().any(|r| r.len() != n) {
-            return Err(invalid("MA", format!("expected {n} × {n}")));
+            return Err(WriteError::invalid("MA", format!("expected {n} × {n}")));
         }
         check_finite("MA", self.ma.iter().flatten().copied())?;
         let mut seen = vec![false; n * n];
         for c in &self.couplings {
             let name = format!("coupling {}-{}", c.i + 1, c.k + 1);
             if c.i >= n || c.k >= n {
-                return Err(invalid(name, format!("DOF outside 1..={n}")));
+                return Err(WriteError::invalid(name, format!("DOF outside 1..={n}")));
             }
             if std::mem::replace(&mut seen[c.i * n + c.k], true) {
-                return Err(invalid(name, "given twice"));
+                return Err(WriteError::invalid(name, "given twice"));
             }
             let m = c.a.len();
             if m == 0 || c.a.iter().any(|r| r.len() != m) || c.b.len() != m || c.c.len() != m {
-                return Err(invalid(
+                return Err(WriteError::invalid(
                     name,
                     format!(
                         "expected A m × m, B and C of length m with m ≥ 1; found A with {m} rows, B {}, C {}",
@@ -103,24 +99,21 @@ impl MssRadiation {
     }
 }
 
-fn check_finite(what: &str, values: impl Iterator<Item = f64>) -> Result<(), ReadError> {
+fn check_finite(what: &str, values: impl Iterator<Item = f64>) -> Result<(), WriteError> {
     let mut values = values;
     match values.find(|v| !v.is_finite()) {
-        Some(v) => Err(ReadError::new(ReadErrorKind::NonFinite {
-            what: what.into(),
-            value: v.to_string(),
-        })),
+        Some(v) => Err(WriteError::non_finite(what, v)),
         None => Ok(()),
     }
 }
 
 /// A real matrix `rows` × `cols` from row-major values (MAT files are column-major).
-fn matrix(rows: usize, cols: usize, row_major: &[f64]) -> Result<MatVariable, ReadError> {
+fn matrix(rows: usize, cols: usize, row_major: &[f64]) -> Result<MatVariable, WriteError> {
     let col_major: Vec<f64> =
         (0..cols).flat_map(|c| (0..rows).map(move |r| row_major[r * cols + c])).collect();
     NumericArray::new(vec![rows, cols], MatlabType::F64(col_major), None)
         .map(MatVariable::NumericArray)
-        .map_err(|e| invalid("matrix", format!("{e:?}")))
+        .map_err(|e| WriteError::serialize("matrix", format!("{e:?}")))
 }
 
 /// A real matrix as (rows, cols, row-major values).
@@ -144,15 +137,15 @@ fn cells(model: &MssRadiation) -> Cells {
     out
 }
 
-fn build(model: &MssRadiation) -> Result<MatVariable, ReadError> {
+fn build(model: &MssRadiation) -> Result<MatVariable, WriteError> {
     let n = model.n_dofs;
     let [ar, br, cr, dr] = cells(model).map(|cell| {
-        let values: Result<Vec<MatVariable>, ReadError> =
+        let values: Result<Vec<MatVariable>, WriteError> =
             cell.iter().map(|(r, c, v)| matrix(*r, *c, v)).collect();
         values.and_then(|v| {
             CellArray::new(vec![n, n], v)
                 .map(MatVariable::CellArray)
-                .map_err(|e| invalid("cell array", format!("{e:?}")))
+                .map_err(|e| WriteError::serialize("cell array", format!("{e:?}")))
         })
     });
     let ma_values: Vec<f64> = model.ma.iter().flatten().copied().collect();
@@ -198,15 +191,17 @@ fn read_back(bytes: &[u8], name: &str, n: usize) -> Option<(Cells, Dense)> {
 /// after checking that the file reads back to exactly these numbers.
 ///
 /// # Errors
-/// As [`MssRadiation::validate`]; [`ReadErrorKind::Invalid`] for a name MATLAB does not accept;
-/// [`ReadErrorKind::Io`] when the file cannot be written or does not read back.
-pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), ReadError> {
+/// As [`MssRadiation::validate`]; [`WriteErrorKind::Invalid`] for a name MATLAB does not accept;
+/// [`WriteErrorKind::Io`] when the file cannot be written or does not read back.
+pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), WriteError> {
     model.validate().map_err(|e| e.with_path(path))?;
     let valid_name = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
         && name.len() <= 63
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
     if !valid_name {
-        return Err(invalid("MATLAB variable name", format!("`{name}`")).with_path(path));
+        return Err(
+            WriteError::invalid("MATLAB variable name", format!("`{name}`")).with_path(path)
+        );
     }
     let mut file = MatFile::new();
     file.insert(name, build(model).map_err(|e| e.with_path(path))?);
@@ -215,15 +210,15 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Re
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let io = |detail: String| ReadError::new(ReadErrorKind::Io(detail)).with_path(path);
+    let io = |detail: String| WriteError::new(WriteErrorKind::Io(detail)).with_path(path);
     let tmp = crate::atomic::temp_file_in(dir, ".mat.tmp")
-        .map_err(|e| ReadError::io(path, &e))?
+        .map_err(|e| WriteError::io(path, &e))?
         .into_temp_path();
     let tmp_str =
         tmp.to_str().ok_or_else(|| io(format!("temporary path {} is not UTF-8", tmp.display())))?;
     matrw::save_matfile_v7(tmp_str, file, false)
         .map_err(|e| io(format!("writing the MAT-file: {e:?}")))?;
-    let bytes = std::fs::read(&tmp).map_err(|e| ReadError::io(path, &e))?;
+    let bytes = std::fs::read(&tmp).map_err(|e| WriteError::io(path, &e))?;
     let expected =
         (cells(model), (model.n_dofs, model.n_dofs, model.ma.iter().flatten().copied().collect()));
     if read_back(&bytes, name, model.n_dofs).as_ref() != Some(&expected) {
@@ -231,7 +226,7 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Re
             "the MAT-file written does not read back to the model (incomplete write?)".into()
         ));
     }
-    std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| ReadError::io(path, &e))?;
-    tmp.persist(path).map_err(|e| ReadError::io(path, &e.error))?;
+    std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| WriteError::io(path, &e))?;
+    tmp.persist(path).map_err(|e| WriteError::io(path, &e.error))?;
     Ok(())
 }

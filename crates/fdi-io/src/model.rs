@@ -18,7 +18,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::atomic::write_atomic;
-use crate::error::{ReadError, ReadErrorKind};
+use crate::error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 
 #[cfg(test)]
 mod tests;
@@ -195,18 +195,19 @@ impl ModelFile {
     /// within `dofs`, monic denominators of degree `order`, state-space shapes.
     ///
     /// # Errors
-    /// [`ReadErrorKind::UnknownFormat`] for another schema, [`ReadErrorKind::Unsupported`] for
-    /// another version, [`ReadErrorKind::NonFinite`] or [`ReadErrorKind::Invalid`] naming the
-    /// field (e.g. `couplings[2].den`).
-    pub fn validate(&self) -> Result<(), ReadError> {
+    /// [`WriteErrorKind::UnknownSchema`] for another schema, [`WriteErrorKind::Unsupported`] for
+    /// another version, [`WriteErrorKind::NonFinite`] or [`WriteErrorKind::Invalid`] naming the
+    /// field (e.g. `couplings[2].den`). The readers turn them into the [`ReadError`] of the same
+    /// message.
+    pub fn validate(&self) -> Result<(), WriteError> {
         if self.schema != SCHEMA {
-            return Err(ReadError::new(ReadErrorKind::UnknownFormat(format!(
+            return Err(WriteError::new(WriteErrorKind::UnknownSchema(format!(
                 "schema `{}` is not an fdi model (expected `{SCHEMA}`)",
                 self.schema
             ))));
         }
         if self.schema_version != SCHEMA_VERSION {
-            return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+            return Err(WriteError::new(WriteErrorKind::Unsupported(format!(
                 "model schema version {} (this fdi reads version {SCHEMA_VERSION})",
                 self.schema_version
             ))));
@@ -216,7 +217,10 @@ impl ModelFile {
             let at = |field: &str| format!("couplings[{c_idx}].{field}");
             for (field, idx) in [("i", c.i), ("k", c.k)] {
                 if idx == 0 || idx > n {
-                    return Err(invalid(at(field), format!("DOF index {idx} outside 1..={n}")));
+                    return Err(WriteError::invalid(
+                        at(field),
+                        format!("DOF index {idx} outside 1..={n}"),
+                    ));
                 }
             }
             finite(&at("ainf"), [c.ainf])?;
@@ -235,7 +239,7 @@ impl ModelFile {
                 finite(&at(&format!("order_scan[{s_idx}]")), [s.r2_a, s.r2_b])?;
             }
             if c.den.len() != c.order + 1 {
-                return Err(invalid(
+                return Err(WriteError::invalid(
                     at("den"),
                     format!(
                         "{} coefficients for order {} (expected {})",
@@ -246,13 +250,13 @@ impl ModelFile {
                 ));
             }
             if (c.den[0] - 1.0).abs() > 1e-12 {
-                return Err(invalid(
+                return Err(WriteError::invalid(
                     at("den"),
                     format!("not monic: leading coefficient {}", c.den[0]),
                 ));
             }
             if c.poles.len() != c.order {
-                return Err(invalid(
+                return Err(WriteError::invalid(
                     at("poles"),
                     format!("{} poles for order {}", c.poles.len(), c.order),
                 ));
@@ -272,14 +276,14 @@ impl ModelFile {
             for (b_idx, block) in ss.states_per_coupling.iter().enumerate() {
                 let what = format!("state_space.states_per_coupling[{b_idx}]");
                 if block.i == 0 || block.i > n || block.k == 0 || block.k > n {
-                    return Err(invalid(
+                    return Err(WriteError::invalid(
                         what,
                         format!("DOF indices {}-{} outside 1..={n}", block.i, block.k),
                     ));
                 }
                 let end = block.start.checked_add(block.n_states).filter(|&e| e <= m).ok_or_else(
                     || {
-                        invalid(
+                        WriteError::invalid(
                             &what,
                             format!(
                                 "states {}+{} beyond n_states = {m}",
@@ -290,13 +294,13 @@ impl ModelFile {
                 )?;
                 for slot in &mut covered[block.start..end] {
                     if *slot {
-                        return Err(invalid(what, "overlaps another block"));
+                        return Err(WriteError::invalid(what, "overlaps another block"));
                     }
                     *slot = true;
                 }
             }
             if !ss.states_per_coupling.is_empty() && covered.iter().any(|c| !c) {
-                return Err(invalid(
+                return Err(WriteError::invalid(
                     "state_space.states_per_coupling",
                     format!("blocks do not cover all {m} states"),
                 ));
@@ -306,26 +310,19 @@ impl ModelFile {
     }
 }
 
-fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
-    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
-}
-
-fn finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), ReadError> {
+fn finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), WriteError> {
     match values.into_iter().find(|v| !v.is_finite()) {
-        Some(v) => Err(ReadError::new(ReadErrorKind::NonFinite {
-            what: what.to_string(),
-            value: v.to_string(),
-        })),
+        Some(v) => Err(WriteError::non_finite(what, v)),
         None => Ok(()),
     }
 }
 
-fn shape(what: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<(), ReadError> {
+fn shape(what: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<(), WriteError> {
     if rows.len() != n_rows {
-        return Err(invalid(what, format!("{} rows, expected {n_rows}", rows.len())));
+        return Err(WriteError::invalid(what, format!("{} rows, expected {n_rows}", rows.len())));
     }
     match rows.iter().position(|r| r.len() != n_cols) {
-        Some(r) => Err(invalid(
+        Some(r) => Err(WriteError::invalid(
             what,
             format!("row {} has {} columns, expected {n_cols}", r + 1, rows[r].len()),
         )),
@@ -336,12 +333,11 @@ fn shape(what: &str, rows: &[Vec<f64>], n_rows: usize, n_cols: usize) -> Result<
 /// The model as pretty-printed JSON (what `--json` prints and [`write_json`] writes).
 ///
 /// # Errors
-/// As [`ModelFile::validate`].
-pub fn to_json_string(model: &ModelFile) -> Result<String, ReadError> {
+/// As [`ModelFile::validate`], or [`WriteErrorKind::Serialize`].
+pub fn to_json_string(model: &ModelFile) -> Result<String, WriteError> {
     model.validate()?;
-    let mut s = serde_json::to_string_pretty(model).map_err(|e| {
-        ReadError::new(ReadErrorKind::Invalid { what: "model".into(), detail: e.to_string() })
-    })?;
+    let mut s =
+        serde_json::to_string_pretty(model).map_err(|e| WriteError::serialize("model", e))?;
     s.push('\n');
     Ok(s)
 }
@@ -349,8 +345,8 @@ pub fn to_json_string(model: &ModelFile) -> Result<String, ReadError> {
 /// Writes the model as JSON, atomically.
 ///
 /// # Errors
-/// As [`ModelFile::validate`] (nothing is written then), or [`ReadErrorKind::Io`].
-pub fn write_json(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
+/// As [`ModelFile::validate`] (nothing is written then), or [`WriteErrorKind::Io`].
+pub fn write_json(path: &Path, model: &ModelFile) -> Result<(), WriteError> {
     let s = to_json_string(model).map_err(|e| e.with_path(path))?;
     write_atomic(path, s.as_bytes())
 }
@@ -358,11 +354,12 @@ pub fn write_json(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
 /// Writes the model as MessagePack (named fields, the same schema as JSON), atomically.
 ///
 /// # Errors
-/// As [`ModelFile::validate`] (nothing is written then), or [`ReadErrorKind::Io`].
-pub fn write_msgpack(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
+/// As [`ModelFile::validate`] (nothing is written then), [`WriteErrorKind::Serialize`] or
+/// [`WriteErrorKind::Io`].
+pub fn write_msgpack(path: &Path, model: &ModelFile) -> Result<(), WriteError> {
     model.validate().map_err(|e| e.with_path(path))?;
     let bytes = rmp_serde::to_vec_named(model)
-        .map_err(|e| invalid("model", e.to_string()).with_path(path))?;
+        .map_err(|e| WriteError::serialize("model", e).with_path(path))?;
     write_atomic(path, &bytes)
 }
 
@@ -444,6 +441,6 @@ pub fn read_model(path: &Path) -> Result<ModelFile, ReadError> {
 ///
 /// # Errors
 /// As [`write_json`] or [`write_msgpack`].
-pub fn write_model(path: &Path, model: &ModelFile) -> Result<(), ReadError> {
+pub fn write_model(path: &Path, model: &ModelFile) -> Result<(), WriteError> {
     if is_msgpack_path(path) { write_msgpack(path, model) } else { write_json(path, model) }
 }

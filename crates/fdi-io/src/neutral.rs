@@ -17,7 +17,7 @@ use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
-use crate::error::{ReadError, ReadErrorKind};
+use crate::error::{ReadError, ReadErrorKind, WriteError};
 use crate::text;
 
 #[cfg(test)]
@@ -41,7 +41,11 @@ const DEFAULT_G: f64 = 9.81;
 ///
 /// Values must be finite (every reader guarantees it); JSON has no NaN, so a non-finite value
 /// would be written as `null` and rejected by [`parse`].
-pub fn to_json(db: &HydroDatabase) -> String {
+///
+/// # Errors
+/// [`WriteErrorKind::Serialize`](crate::WriteErrorKind::Serialize) if serde_json fails (it does
+/// not for the strings and numbers of a database).
+pub fn to_json(db: &HydroDatabase) -> Result<String, WriteError> {
     let wire = WireOut {
         schema: SCHEMA,
         schema_version: SCHEMA_VERSION,
@@ -66,10 +70,9 @@ pub fn to_json(db: &HydroDatabase) -> String {
     };
     let mut out = Vec::new();
     let mut ser = serde_json::Serializer::with_formatter(&mut out, LeafArraysInline::default());
-    // Writing to a Vec cannot fail, and every field serialises (strings, finite numbers).
-    wire.serialize(&mut ser).expect("serialising to memory");
+    wire.serialize(&mut ser).map_err(|e| WriteError::serialize("database", e))?;
     out.push(b'\n');
-    String::from_utf8(out).expect("serde_json writes UTF-8")
+    String::from_utf8(out).map_err(|e| WriteError::serialize("database", e))
 }
 
 /// Reads a tool-neutral JSON file.
@@ -104,8 +107,8 @@ pub fn read(path: &Path) -> Result<HydroDatabase, ReadError> {
 /// let db = fdi_io::neutral::parse(text)?;
 /// assert_eq!(db.n_dofs(), 1);
 /// assert_eq!(db.added_mass.coupling(0, 0), [2.0, 1.5]);
-/// assert_eq!(fdi_io::neutral::parse(&fdi_io::neutral::to_json(&db))?, db);
-/// # Ok::<(), fdi_io::ReadError>(())
+/// assert_eq!(fdi_io::neutral::parse(&fdi_io::neutral::to_json(&db)?)?, db);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn parse(text: &str) -> Result<HydroDatabase, ReadError> {
     if text.trim().is_empty() {

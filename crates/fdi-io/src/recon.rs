@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::atomic::write_atomic;
-use crate::error::{ReadError, ReadErrorKind};
+use crate::error::WriteError;
 
 #[cfg(test)]
 mod tests;
@@ -44,10 +44,6 @@ pub struct CouplingReconstruction {
     pub a_inf: f64,
 }
 
-fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
-    ReadError::new(ReadErrorKind::Invalid { what: what.into(), detail: detail.into() })
-}
-
 /// `|z|` and `arg z` of z = re + j·im.
 fn polar(re: f64, im: f64) -> (f64, f64) {
     (re.hypot(im), im.atan2(re))
@@ -56,10 +52,10 @@ fn polar(re: f64, im: f64) -> (f64, f64) {
 /// The CSV text.
 ///
 /// # Errors
-/// [`ReadErrorKind::Invalid`] for vectors of different lengths or a frequency grid that is not
-/// ascending, finite and positive; [`ReadErrorKind::NonFinite`] for a non-finite
+/// [`WriteErrorKind::Invalid`](crate::WriteErrorKind::Invalid) for vectors of different lengths or a frequency grid that is not
+/// ascending, finite and positive; [`WriteErrorKind::NonFinite`](crate::WriteErrorKind::NonFinite) for a non-finite
 /// reconstruction, A∞ or data value (NaN marks missing data; ±∞ is an error).
-pub fn to_csv_string(r: &CouplingReconstruction) -> Result<String, ReadError> {
+pub fn to_csv_string(r: &CouplingReconstruction) -> Result<String, WriteError> {
     let n = r.omega.len();
     for (name, v) in [
         ("added_mass", &r.added_mass),
@@ -68,32 +64,29 @@ pub fn to_csv_string(r: &CouplingReconstruction) -> Result<String, ReadError> {
         ("damping_hat", &r.damping_hat),
     ] {
         if v.len() != n {
-            return Err(invalid(name, format!("{} values for {n} frequencies", v.len())));
+            return Err(WriteError::invalid(
+                name,
+                format!("{} values for {n} frequencies", v.len()),
+            ));
         }
     }
     if let Some(f) = (0..n).find(|&f| !(r.omega[f].is_finite() && r.omega[f] > 0.0)) {
-        return Err(invalid(
+        return Err(WriteError::invalid(
             "omega",
             format!("entry {} is {}, expected a finite positive frequency", f + 1, r.omega[f]),
         ));
     }
     if let Some(f) = (1..n).find(|&f| r.omega[f] <= r.omega[f - 1]) {
-        return Err(invalid(
+        return Err(WriteError::invalid(
             "omega",
             format!("not ascending at entry {} ({} after {})", f + 1, r.omega[f], r.omega[f - 1]),
         ));
     }
     let non_finite = |what: &str, f: usize, v: f64| {
-        ReadError::new(ReadErrorKind::NonFinite {
-            what: format!("{what} at omega = {} rad/s", r.omega[f]),
-            value: v.to_string(),
-        })
+        WriteError::non_finite(format!("{what} at omega = {} rad/s", r.omega[f]), v)
     };
     if !r.a_inf.is_finite() {
-        return Err(ReadError::new(ReadErrorKind::NonFinite {
-            what: "a_inf".into(),
-            value: r.a_inf.to_string(),
-        }));
+        return Err(WriteError::non_finite("a_inf", r.a_inf));
     }
     let mut out = String::with_capacity(64 * (n + 1));
     out.push_str(HEADER);
@@ -129,8 +122,8 @@ pub fn to_csv_string(r: &CouplingReconstruction) -> Result<String, ReadError> {
 /// Writes the CSV atomically (temporary file in the same directory, then rename).
 ///
 /// # Errors
-/// As [`to_csv_string`] (nothing is written then), or [`ReadErrorKind::Io`].
-pub fn write_csv(path: &Path, r: &CouplingReconstruction) -> Result<(), ReadError> {
+/// As [`to_csv_string`] (nothing is written then), or [`WriteErrorKind::Io`](crate::WriteErrorKind::Io).
+pub fn write_csv(path: &Path, r: &CouplingReconstruction) -> Result<(), WriteError> {
     let text = to_csv_string(r).map_err(|e| e.with_path(path))?;
     write_atomic(path, text.as_bytes())
 }

@@ -14,7 +14,7 @@ use crate::output;
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     let db = super::read_database(&args.input, &args.read)?;
-    let json = fdi_io::neutral::to_json(&db);
+    let json = fdi_io::neutral::to_json(&db)?;
     let to_stdout = args.output.as_os_str() == "-";
     let file = args.input.display();
     for w in &db.warnings {

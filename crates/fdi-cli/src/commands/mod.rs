@@ -56,6 +56,9 @@ pub(crate) fn read_options(args: &ReadArgs) -> fdi_io::ReadOptions {
 }
 
 /// Adds the path to an error from writing an output file.
-pub(crate) fn wrote(path: &Path, r: Result<(), fdi_io::ReadError>) -> anyhow::Result<()> {
+pub(crate) fn wrote<E>(path: &Path, r: Result<(), E>) -> anyhow::Result<()>
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
     r.with_context(|| format!("writing {}", path.display()))
 }

@@ -156,7 +156,7 @@ fn invalid_blocks_are_rejected() {
     b.states_per_dof = vec![1, 0, 2, 0, 0, 0];
     assert_eq!(
         kind(&b),
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "states per DOF".into(),
             detail: "sum to 3, but there are 4 states".into()
         }
@@ -164,22 +164,26 @@ fn invalid_blocks_are_rejected() {
     // State 3 (heave block) driven by surge.
     let mut b = blocks();
     b.b[3][0] = 0.5;
-    let ReadErrorKind::Inconsistent(msg) = kind(&b) else { panic!("expected Inconsistent") };
+    let WriteErrorKind::Inconsistent(msg) = kind(&b) else { panic!("expected Inconsistent") };
     assert!(
         msg.starts_with("state 4 is in the block of DOF 3 but B[4][1] = 0.5 is not zero"),
         "{msg}"
     );
     let mut b = blocks();
     b.n_dofs = 7;
-    assert!(matches!(kind(&b), ReadErrorKind::Invalid { what, .. } if what == "number of DOFs"));
+    assert!(matches!(kind(&b), WriteErrorKind::Invalid { what, .. } if what == "number of DOFs"));
     let mut b = blocks();
     b.c[2][1] = f64::NAN;
-    assert_eq!(kind(&b), ReadErrorKind::NonFinite { what: "C[3][2]".into(), value: "NaN".into() });
+    let k = kind(&b);
+    assert!(
+        matches!(&k, WriteErrorKind::NonFinite { what, value } if what == "C[3][2]" && value.is_nan())
+    );
+    assert_eq!(k.to_string(), "non-finite value NaN in C[3][2]");
     let mut b = blocks();
     b.a[1].pop();
     assert_eq!(
         kind(&b),
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "matrix A".into(),
             detail: "row 2 has 3 columns, expected 4".into()
         }
@@ -276,7 +280,7 @@ fn regrouping_a_model_file_by_motion_dof_keeps_the_transfer_function() {
     let err = StateSpaceBlocks::from_state_space(&bad, 6).unwrap_err();
     assert_eq!(
         err.kind,
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "state blocks".into(),
             detail: "cover 3 of the 4 states".into()
         }

@@ -69,23 +69,23 @@ fn invalid_models_and_names_are_rejected_without_a_file() {
     let mut m = sample();
     m.couplings[1].c.push(1.0);
     let err = write_mat(&path, "vesselABC", &m).unwrap_err();
-    let ReadErrorKind::Invalid { what, .. } = &err.kind else { panic!("{err}") };
+    let WriteErrorKind::Invalid { what, .. } = &err.kind else { panic!("{err}") };
     assert_eq!(what, "coupling 5-3");
     let mut m = sample();
     m.couplings.push(m.couplings[0].clone());
     assert_eq!(
         write_mat(&path, "vesselABC", &m).unwrap_err().kind,
-        ReadErrorKind::Invalid { what: "coupling 3-3".into(), detail: "given twice".into() }
+        WriteErrorKind::Invalid { what: "coupling 3-3".into(), detail: "given twice".into() }
     );
     let mut m = sample();
     m.ma[0][0] = f64::NAN;
     assert!(matches!(
         write_mat(&path, "vesselABC", &m).unwrap_err().kind,
-        ReadErrorKind::NonFinite { .. }
+        WriteErrorKind::NonFinite { .. }
     ));
     assert_eq!(
         write_mat(&path, "1abc", &sample()).unwrap_err().kind,
-        ReadErrorKind::Invalid { what: "MATLAB variable name".into(), detail: "`1abc`".into() }
+        WriteErrorKind::Invalid { what: "MATLAB variable name".into(), detail: "`1abc`".into() }
     );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }

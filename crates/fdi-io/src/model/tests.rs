@@ -145,7 +145,7 @@ fn fields_added_later_default_and_unknown_fields_are_ignored() {
     assert_eq!(m.couplings[0].rms_rel_error, None);
 }
 
-fn kind(r: Result<(), ReadError>) -> ReadErrorKind {
+fn kind(r: Result<(), WriteError>) -> WriteErrorKind {
     r.expect_err("must be rejected").kind
 }
 
@@ -153,24 +153,29 @@ fn kind(r: Result<(), ReadError>) -> ReadErrorKind {
 fn validation_names_the_field() {
     let mut m = sample();
     m.couplings[1].r2_b = f64::NAN;
-    assert_eq!(
-        kind(m.validate()),
-        ReadErrorKind::NonFinite { what: "couplings[1].r2_b".into(), value: "NaN".into() }
-    );
+    let WriteErrorKind::NonFinite { what, value } = kind(m.validate()) else {
+        panic!("non-finite")
+    };
+    assert_eq!((what.as_str(), value.is_nan()), ("couplings[1].r2_b", true));
+
     let mut m = sample();
     m.couplings[0].den[0] = 2.0;
     assert_eq!(
         kind(m.validate()),
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "couplings[0].den".into(),
             detail: "not monic: leading coefficient 2".into()
         }
     );
+    // Read back, the same finding is a read error with the same message.
+    let read = parse_json(&serde_json::to_string(&m).unwrap()).unwrap_err();
+    assert_eq!(read.to_string(), m.validate().unwrap_err().to_string());
+    assert!(matches!(read.kind, ReadErrorKind::Invalid { .. }));
     let mut m = sample();
     m.couplings[0].k = 7;
     assert_eq!(
         kind(m.validate()),
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "couplings[0].k".into(),
             detail: "DOF index 7 outside 1..=6".into()
         }
@@ -178,13 +183,13 @@ fn validation_names_the_field() {
     let mut m = sample();
     m.couplings[0].order = 3;
     assert!(
-        matches!(kind(m.validate()), ReadErrorKind::Invalid { what, .. } if what == "couplings[0].den")
+        matches!(kind(m.validate()), WriteErrorKind::Invalid { what, .. } if what == "couplings[0].den")
     );
     let mut m = sample();
     m.state_space.as_mut().unwrap().b[1].pop();
     assert_eq!(
         kind(m.validate()),
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "state_space.b".into(),
             detail: "row 2 has 5 columns, expected 6".into()
         }
@@ -193,7 +198,7 @@ fn validation_names_the_field() {
     m.state_space.as_mut().unwrap().states_per_coupling[1].start = 1;
     assert_eq!(
         kind(m.validate()),
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "state_space.states_per_coupling[1]".into(),
             detail: "overlaps another block".into()
         }
@@ -202,7 +207,7 @@ fn validation_names_the_field() {
     m.schema_version = 2;
     assert_eq!(
         kind(m.validate()),
-        ReadErrorKind::Unsupported("model schema version 2 (this fdi reads version 1)".into())
+        WriteErrorKind::Unsupported("model schema version 2 (this fdi reads version 1)".into())
     );
 }
 
@@ -221,7 +226,7 @@ fn invalid_model_writes_nothing_and_keeps_the_old_file() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     // A directory that does not exist: an I/O error naming the file, nothing created.
     let err = write_json(&dir.path().join("no/such/dir/m.json"), &sample()).unwrap_err();
-    assert!(matches!(err.kind, ReadErrorKind::Io(_)));
+    assert!(matches!(err.kind, WriteErrorKind::Io(_)));
     assert!(err.to_string().contains("no/such/dir/m.json"), "{err}");
 }
 

@@ -16,7 +16,7 @@ const MINIMAL: &str = r#"{"schema": "fdi-hydro-db", "schema_version": 1, "omega"
 #[test]
 fn round_trip_is_exact() {
     for db in [sample(1, 0, 4), sample(2, 1, 3)] {
-        let json = to_json(&db);
+        let json = to_json(&db).unwrap();
         assert_eq!(parse(&json).unwrap(), db);
     }
     let mut db = sample(1, 0, 2);
@@ -24,7 +24,7 @@ fn round_trip_is_exact() {
     db.depth = Some(35.5);
     db.added_mass.set(2, 4, 1, 1.0 / 3.0);
     db.damping.set(0, 0, 0, -7.25e-310);
-    assert_eq!(parse(&to_json(&db)).unwrap(), db);
+    assert_eq!(parse(&to_json(&db).unwrap()).unwrap(), db);
 }
 
 #[test]
@@ -32,7 +32,7 @@ fn layout_keeps_leaf_arrays_on_one_line() {
     let mut db = sample(1, 0, 2);
     db.source.metadata.truncate(1);
     db.warnings.clear();
-    let json = to_json(&db);
+    let json = to_json(&db).unwrap();
     let head: Vec<&str> = json.lines().take(12).collect();
     assert_eq!(
         head,
@@ -67,7 +67,7 @@ fn metadata_keeps_its_order() {
     let mut db = sample(1, 0, 1);
     db.source.metadata =
         vec![("z".into(), "1".into()), ("a".into(), "2".into()), ("m".into(), "3".into())];
-    let back = parse(&to_json(&db)).unwrap();
+    let back = parse(&to_json(&db).unwrap()).unwrap();
     assert_eq!(back.source.metadata, db.source.metadata);
 }
 

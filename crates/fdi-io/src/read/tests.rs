@@ -114,7 +114,7 @@ fn json_written_by_convert_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     let db = read(&data("wamit/twobody.1"), &ReadOptions::default()).unwrap();
     let out = dir.path().join("twobody.json");
-    crate::atomic::write_atomic(&out, neutral::to_json(&db).as_bytes()).unwrap();
+    crate::atomic::write_atomic(&out, neutral::to_json(&db).unwrap().as_bytes()).unwrap();
     let back = read(&out, &ReadOptions::default()).unwrap();
     assert_eq!(back, db);
     let csv_out = dir.path().join("twobody.csv");
@@ -144,7 +144,7 @@ fn real_files_read_by_detection() {
             (format, n_dofs, n_freqs),
             "{rel}"
         );
-        let back = neutral::parse(&neutral::to_json(&db)).unwrap();
+        let back = neutral::parse(&neutral::to_json(&db).unwrap()).unwrap();
         assert_eq!(back, db, "{rel} through JSON");
     }
 }

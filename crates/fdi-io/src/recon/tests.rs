@@ -1,6 +1,7 @@
 //! The reconstruction CSV against a kernel with a known closed form.
 
 use super::*;
+use crate::error::WriteErrorKind;
 
 /// K(s) = 1/(s + 1) with A∞ = 2: K(jω) = (1 − jω)/(1 + ω²), so B = 1/(1 + ω²),
 /// A = A∞ − 1/(1 + ω²), |K| = 1/√(1 + ω²), arg K = −atan ω.
@@ -89,7 +90,7 @@ fn bad_input_is_rejected_and_nothing_is_written() {
     let err = write_csv(&path, &r).unwrap_err();
     assert_eq!(
         err.kind,
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "damping_hat".into(),
             detail: "1 values for 2 frequencies".into()
         }
@@ -98,7 +99,7 @@ fn bad_input_is_rejected_and_nothing_is_written() {
     let mut r = first_order(&[1.0, 0.5]);
     assert_eq!(
         to_csv_string(&r).unwrap_err().kind,
-        ReadErrorKind::Invalid {
+        WriteErrorKind::Invalid {
             what: "omega".into(),
             detail: "not ascending at entry 2 (0.5 after 1)".into()
         }
@@ -106,11 +107,8 @@ fn bad_input_is_rejected_and_nothing_is_written() {
     r = first_order(&[0.5, 1.0]);
     r.added_mass_hat[1] = f64::NAN;
     assert_eq!(
-        to_csv_string(&r).unwrap_err().kind,
-        ReadErrorKind::NonFinite {
-            what: "added_mass_hat at omega = 1 rad/s".into(),
-            value: "NaN".into()
-        }
+        to_csv_string(&r).unwrap_err().to_string(),
+        "non-finite value NaN in added_mass_hat at omega = 1 rad/s"
     );
     assert!(!path.exists());
     write_csv(&path, &first_order(&[0.5, 1.0])).unwrap();
