@@ -28,7 +28,7 @@ use std::path::Path;
 
 use netcdf_reader::{NcFile, NcFormat, NcOpenOptions, NcType, NcVariable};
 
-use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
+use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
 
 #[cfg(test)]
@@ -366,7 +366,7 @@ impl<'a> Reader<'a> {
         let Some(var) = self.variable("encounter_omega")? else {
             self.warnings.push(Warning {
                 line: None,
-                code: "wave-frequency-at-speed".into(),
+                code: WarningCode::WaveFrequencyAtSpeed,
                 message: "forward speed is not zero but the file has no `encounter_omega`; \
                           the frequencies are taken as given (wave frequencies)"
                     .into(),
@@ -497,7 +497,7 @@ impl<'a> Reader<'a> {
                     has_data[i * n + k] = false;
                     self.warnings.push(Warning {
                         line: None,
-                        code: "nan-coupling".into(),
+                        code: WarningCode::NanCoupling,
                         message: format!(
                             "coupling {}-{} (force `{}`, motion `{}`) is NaN at every frequency; treated as without data",
                             i + 1,
@@ -528,7 +528,7 @@ impl<'a> Reader<'a> {
             if bad > 0 {
                 self.warnings.push(Warning {
                     line: None,
-                    code: "nan-skipped".into(),
+                    code: WarningCode::NanSkipped,
                     message: format!(
                         "omega = {} rad/s skipped: {bad} of {} couplings are NaN (failed solve)",
                         omega_raw[f],
@@ -558,7 +558,7 @@ impl<'a> Reader<'a> {
                 }
                 self.warnings.push(Warning {
                     line: None,
-                    code: "duplicate-frequency".into(),
+                    code: WarningCode::DuplicateFrequency,
                     message: format!(
                         "omega = {w} rad/s appears twice with the same values; kept once"
                     ),
@@ -590,8 +590,8 @@ impl<'a> Reader<'a> {
         let a_inf =
             self.limit_matrix(&entries, Entry::Infinite, &am, &with_data, &same, n, "omega = inf")?;
 
-        let rho = self.scalar_or("rho", 1000.0)?;
-        let g = self.scalar_or("g", 9.81)?;
+        let rho = self.scalar_or("rho", 1000.0, WarningCode::MissingRho)?;
+        let g = self.scalar_or("g", 9.81, WarningCode::MissingG)?;
         let depth = match self.read_scalar("water_depth")? {
             Some(h) if h.is_infinite() && h > 0.0 => None,
             Some(h) if h.is_finite() && h > 0.0 => Some(h),
@@ -642,7 +642,7 @@ impl<'a> Reader<'a> {
             bodies,
             dof_labels: dofs,
             has_data,
-            source: Source { path: None, format: Format::Capytaine, metadata },
+            source: Source { path: None, format: Format::Capytaine, rho_source: None, metadata },
             warnings: self.warnings,
         })
     }
@@ -671,7 +671,7 @@ impl<'a> Reader<'a> {
         if bad > 0 {
             self.warnings.push(Warning {
                 line: None,
-                code: "nan-limit".into(),
+                code: WarningCode::NanLimit,
                 message: format!(
                     "added mass at {name} is NaN in {bad} couplings (failed solve); not used"
                 ),
@@ -685,14 +685,20 @@ impl<'a> Reader<'a> {
         Ok(Some(m))
     }
 
-    fn scalar_or(&mut self, name: &str, default: f64) -> Result<f64, ReadError> {
+    /// The positive scalar `name`, else `default` with a `missing` warning.
+    fn scalar_or(
+        &mut self,
+        name: &str,
+        default: f64,
+        missing: WarningCode,
+    ) -> Result<f64, ReadError> {
         match self.read_scalar(name)? {
             Some(v) if v.is_finite() && v > 0.0 => Ok(v),
             Some(v) => Err(invalid(name, format!("expected a positive finite value, found {v}"))),
             None => {
                 self.warnings.push(Warning {
                     line: None,
-                    code: format!("missing-{name}"),
+                    code: missing,
                     message: format!(
                         "no `{name}` in the file; assumed Capytaine's default {default}"
                     ),
@@ -748,7 +754,7 @@ impl<'a> Reader<'a> {
         if !ok {
             self.warnings.push(Warning {
                 line: None,
-                code: "complex-labels".into(),
+                code: WarningCode::ComplexLabels,
                 message: format!(
                     "the `complex` coordinate is {:?} {:?}, not the labels `re`, `im` Capytaine writes",
                     var.dtype(),

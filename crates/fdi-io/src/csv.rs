@@ -25,7 +25,7 @@
 
 use std::path::Path;
 
-use crate::database::{Format, HydroDatabase, Source, Warning};
+use crate::database::{Format, HydroDatabase, RhoSource, Source, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
 use crate::table::{self, DuplicateTally, Freq, LongTable};
 use crate::text;
@@ -204,17 +204,15 @@ pub fn parse(text: &str, options: &CsvOptions) -> Result<HydroDatabase, ReadErro
     if let Some(line) = limit_damping {
         warnings.push(Warning {
             line: Some(line),
-            code: "limit-damping-ignored".into(),
+            code: WarningCode::LimitDampingIgnored,
             message: "a row at omega = 0 or inf has a nonzero damping; damping there is taken as 0"
                 .into(),
         });
     }
     warnings.append(&mut asm.warnings);
     let mut metadata = Vec::new();
-    let rho = d.rho.unwrap_or_else(|| {
-        metadata.push(("rho_source".to_string(), "option (no `# rho` directive)".to_string()));
-        options.rho
-    });
+    let rho_source = d.rho.is_none().then_some(RhoSource::CsvOption);
+    let rho = d.rho.unwrap_or(options.rho);
     let g = d.g.unwrap_or_else(|| {
         metadata.push(("g_source".to_string(), "option (no `# g` directive)".to_string()));
         options.g
@@ -237,7 +235,7 @@ pub fn parse(text: &str, options: &CsvOptions) -> Result<HydroDatabase, ReadErro
             .dof_labels
             .unwrap_or_else(|| HydroDatabase::dof_labels_for_bodies(n_bodies, n_dofs)),
         has_data: asm.has_data,
-        source: Source { path: None, format: Format::Csv, metadata },
+        source: Source { path: None, format: Format::Csv, rho_source, metadata },
         warnings,
     })
 }

@@ -1,5 +1,7 @@
 //! The in-memory hydrodynamic database every reader produces.
 
+use std::fmt;
+
 use fdi_radiation::{UnknownName, from_name};
 use serde::{Deserialize, Serialize};
 
@@ -166,10 +168,118 @@ impl std::str::FromStr for Format {
 pub struct Source {
     /// Path of the main input file, when read from a file.
     pub path: Option<String>,
-    /// Reader that produced the database.
+    /// Code whose output the data are (for the JSON, the format recorded in it: the reader of
+    /// the original file, not the JSON reader; [`crate::read`] reports the reader that ran).
     pub format: Format,
+    /// Where [`HydroDatabase::rho`] came from, when the reader records it (Nemoh, CSV, a JSON
+    /// without `rho`, or the words a JSON database carries). `None` when the reader records
+    /// nothing: ρ is the file's, or (WAMIT) the density option.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rho_source: Option<RhoSource>,
     /// Free-form facts the reader found (code version, length scale, IPEROUT, speed chosen, ...).
     pub metadata: Vec<(String, String)>,
+}
+
+impl Source {
+    /// The metadata with `rho_source` among them, as the tool-neutral JSON writes them and
+    /// `fdi inspect` shows them: just before `g_source` (where the readers note it), else before
+    /// the first `conversion`, else last.
+    ///
+    /// ```
+    /// use fdi_io::{Format, RhoSource, Source};
+    ///
+    /// let source = Source {
+    ///     path: None,
+    ///     format: Format::Nemoh,
+    ///     rho_source: Some(RhoSource::NemohCal),
+    ///     metadata: vec![
+    ///         ("abscissa".into(), "w (rad/s) [rad/s]".into()),
+    ///         ("g_source".into(), "Nemoh.cal".into()),
+    ///     ],
+    /// };
+    /// let keys: Vec<&str> = source.metadata_with_rho_source().iter().map(|e| e.0).collect();
+    /// assert_eq!(keys, ["abscissa", "rho_source", "g_source"]);
+    /// ```
+    pub fn metadata_with_rho_source(&self) -> Vec<(&str, &str)> {
+        let mut entries: Vec<(&str, &str)> =
+            self.metadata.iter().map(|(k, v)| (k.as_str(), v.as_str())).collect();
+        if let Some(rho) = &self.rho_source {
+            let at = |key: &str| entries.iter().position(|e| e.0 == key);
+            let pos = at("g_source").or_else(|| at("conversion")).unwrap_or(entries.len());
+            entries.insert(pos, (RHO_SOURCE_KEY, rho.as_str()));
+        }
+        entries
+    }
+}
+
+/// The metadata key under which [`Source::rho_source`] is written.
+pub(crate) const RHO_SOURCE_KEY: &str = "rho_source";
+
+/// Where a reader took the water density from, when it says so ([`Source::rho_source`]).
+///
+/// Written and shown as the words of [`RhoSource::as_str`] (`rho_source` in the metadata of
+/// the tool-neutral JSON).
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+#[non_exhaustive]
+pub enum RhoSource {
+    /// The `Nemoh.cal` beside a Nemoh file: `Nemoh.cal`.
+    NemohCal,
+    /// The density option, no `Nemoh.cal` being found (Nemoh): `option`.
+    NemohOption,
+    /// The density option, the CSV having no `# rho` directive: ``option (no `# rho` directive)``.
+    CsvOption,
+    /// The default 1025 kg/m³, the JSON having no `rho`: `default (absent from the JSON)`.
+    JsonDefault,
+    /// Other words, read from the `rho_source` of a JSON database (written by another tool).
+    Other(String),
+}
+
+impl RhoSource {
+    /// The words readers record and `fdi inspect` shows.
+    ///
+    /// ```
+    /// use fdi_io::RhoSource;
+    ///
+    /// assert_eq!(RhoSource::CsvOption.as_str(), "option (no `# rho` directive)");
+    /// assert_eq!(RhoSource::from_words("Nemoh.cal"), RhoSource::NemohCal);
+    /// ```
+    pub fn as_str(&self) -> &str {
+        match self {
+            RhoSource::NemohCal => "Nemoh.cal",
+            RhoSource::NemohOption => "option",
+            RhoSource::CsvOption => "option (no `# rho` directive)",
+            RhoSource::JsonDefault => "default (absent from the JSON)",
+            RhoSource::Other(words) => words,
+        }
+    }
+
+    /// The source [`RhoSource::as_str`] describes with `words` ([`RhoSource::Other`] for words
+    /// of no reader of this build).
+    pub fn from_words(words: &str) -> Self {
+        [RhoSource::NemohCal, RhoSource::NemohOption, RhoSource::CsvOption, RhoSource::JsonDefault]
+            .into_iter()
+            .find(|r| r.as_str() == words)
+            .unwrap_or_else(|| RhoSource::Other(words.to_string()))
+    }
+}
+
+impl fmt::Display for RhoSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl From<String> for RhoSource {
+    fn from(words: String) -> Self {
+        RhoSource::from_words(&words)
+    }
+}
+
+impl From<RhoSource> for String {
+    fn from(r: RhoSource) -> Self {
+        r.as_str().to_string()
+    }
 }
 
 /// A named, non-fatal observation made while reading (the data were used anyway).
@@ -177,10 +287,117 @@ pub struct Source {
 pub struct Warning {
     /// Line in the input (1-based), when one line is concerned.
     pub line: Option<usize>,
-    /// Short machine-readable name, e.g. `nan-skipped`, `duplicate-row`.
-    pub code: String,
+    /// What was observed (written as its kebab-case name, e.g. `nan-skipped`).
+    pub code: WarningCode,
     /// Human-readable explanation.
     pub message: String,
+}
+
+/// Declares [`WarningCode`] with its names, written once.
+macro_rules! warning_codes {
+    ($($(#[$doc:meta])* $variant:ident = $name:literal,)*) => {
+        /// What a [`Warning`] is about. Serialised (in the tool-neutral JSON, in `fdi inspect
+        /// --json`) as its kebab-case name, [`WarningCode::as_str`].
+        #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        #[serde(from = "String", into = "String")]
+        #[non_exhaustive]
+        pub enum WarningCode {
+            $($(#[$doc])* $variant,)*
+            /// A code no reader of this build writes, read from the `warnings` of a JSON
+            /// database (written by another tool, or by a later fdi).
+            Other(String),
+        }
+
+        impl WarningCode {
+            /// Every code the readers of this build write.
+            pub const KNOWN: &[WarningCode] = &[$(WarningCode::$variant,)*];
+
+            /// The kebab-case name, e.g. `nan-skipped`.
+            ///
+            /// ```
+            /// use fdi_io::WarningCode;
+            ///
+            /// assert_eq!(WarningCode::MissingRho.as_str(), "missing-rho");
+            /// assert_eq!(WarningCode::from_name("duplicate-row"), WarningCode::DuplicateRow);
+            /// assert_eq!(WarningCode::from_name("x-y").as_str(), "x-y");
+            /// ```
+            pub fn as_str(&self) -> &str {
+                match self {
+                    $(WarningCode::$variant => $name,)*
+                    WarningCode::Other(name) => name,
+                }
+            }
+
+            /// The code named `name` ([`WarningCode::Other`] for a name of no reader of this
+            /// build).
+            pub fn from_name(name: &str) -> Self {
+                match name {
+                    $($name => WarningCode::$variant,)*
+                    other => WarningCode::Other(other.to_string()),
+                }
+            }
+        }
+    };
+}
+
+warning_codes! {
+    /// VERES: nonzero version-2 additional added-mass and damping matrices are not in the
+    /// database (only the first matrices are).
+    AdditionalMatricesIgnored = "additional-matrices-ignored",
+    /// Capytaine: the `complex` coordinate is not labelled `re`, `im`.
+    ComplexLabels = "complex-labels",
+    /// Capytaine: a frequency appears twice with the same values; kept once.
+    DuplicateFrequency = "duplicate-frequency",
+    /// WAMIT, CSV: rows repeat earlier rows with identical values and were ignored.
+    DuplicateRow = "duplicate-row",
+    /// VERES: the coefficients depend on the heading; one heading was read.
+    HeadingDependent = "heading-dependent",
+    /// Nemoh: the A∞ column of `IRF.tec` changes between rows; its first row was used.
+    IrfAinfVaries = "irf-ainf-varies",
+    /// WAMIT, CSV: a nonzero damping at ω = 0 or ω = ∞ was taken as 0.
+    LimitDampingIgnored = "limit-damping-ignored",
+    /// Capytaine: no `g` in the file; Capytaine's default assumed.
+    MissingG = "missing-g",
+    /// Nemoh: a radiating DOF has no zone; its column carries no data.
+    MissingRadiation = "missing-radiation",
+    /// Capytaine: no `rho` in the file; Capytaine's default assumed.
+    MissingRho = "missing-rho",
+    /// WAMIT, CSV: a coupling lacks rows at some frequencies (0 there).
+    MissingRows = "missing-rows",
+    /// Capytaine: a coupling is NaN at every frequency; treated as without data.
+    NanCoupling = "nan-coupling",
+    /// Capytaine: the added mass at ω = 0 or ω = ∞ is NaN; not used.
+    NanLimit = "nan-limit",
+    /// Capytaine: a frequency with NaN (a failed solve) was skipped.
+    NanSkipped = "nan-skipped",
+    /// WAMIT, CSV: rows only at ω = 0 or ω = ∞, no finite frequency.
+    NoFrequencies = "no-frequencies",
+    /// [`crate::read`]: an option that does not apply to the format was ignored.
+    OptionIgnored = "option-ignored",
+    /// WAMIT: no `.out` and no length-scale option; ULEN = 1 assumed.
+    UlenAssumed = "ulen-assumed",
+    /// WAMIT: the length-scale option overrides the `.out`'s.
+    UlenOverridden = "ulen-overridden",
+    /// Capytaine: forward speed without `encounter_omega`; wave frequencies taken as given.
+    WaveFrequencyAtSpeed = "wave-frequency-at-speed",
+}
+
+impl fmt::Display for WarningCode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl From<String> for WarningCode {
+    fn from(name: String) -> Self {
+        WarningCode::from_name(&name)
+    }
+}
+
+impl From<WarningCode> for String {
+    fn from(code: WarningCode) -> Self {
+        code.as_str().to_string()
+    }
 }
 
 /// Added mass and damping of all couplings of `n_dofs` degrees of freedom (6 per body, plus

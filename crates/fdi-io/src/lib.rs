@@ -74,7 +74,9 @@ pub mod veres;
 pub mod wamit;
 
 pub use atomic::write_atomic;
-pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
+pub use database::{
+    Coefficients, Format, HydroDatabase, Matrix, RhoSource, Source, Warning, WarningCode,
+};
 pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 /// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
 pub use fdi_radiation::UnknownName;

@@ -31,7 +31,9 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
+use crate::database::{
+    Coefficients, Format, HydroDatabase, Matrix, RhoSource, Source, Warning, WarningCode,
+};
 use crate::error::{ReadError, ReadErrorKind};
 use crate::text;
 
@@ -560,7 +562,7 @@ fn build(
     if !missing.is_empty() {
         warnings.push(Warning {
             line: None,
-            code: "missing-radiation".into(),
+            code: WarningCode::MissingRadiation,
             message: format!(
                 "no zone (radiation problem) for {}: those motion columns carry no data",
                 missing.join(", ")
@@ -581,8 +583,7 @@ fn build(
     let cal = cal.unwrap_or_default();
     let rho = cal.rho.unwrap_or(options.rho);
     let g = cal.g.or(options.g).unwrap_or(9.81);
-    metadata
-        .push(("rho_source".into(), if cal.rho.is_some() { "Nemoh.cal" } else { "option" }.into()));
+    let rho_source = if cal.rho.is_some() { RhoSource::NemohCal } else { RhoSource::NemohOption };
     metadata.push((
         "g_source".into(),
         if cal.g.is_some() {
@@ -610,7 +611,12 @@ fn build(
         bodies: labels.1,
         dof_labels: labels.0,
         has_data,
-        source: Source { path: None, format: Format::Nemoh, metadata },
+        source: Source {
+            path: None,
+            format: Format::Nemoh,
+            rho_source: Some(rho_source),
+            metadata,
+        },
         warnings,
     })
 }
@@ -707,7 +713,7 @@ fn irf_a_inf(
     let warnings = varies
         .map(|line| Warning {
             line: Some(line),
-            code: "irf-ainf-varies".into(),
+            code: WarningCode::IrfAinfVaries,
             message: "the A∞ column of IRF.tec changes between rows; its first row was used".into(),
         })
         .into_iter()

@@ -7,7 +7,9 @@
 //! or `null`. Frequencies are in rad/s, finite, positive and strictly ascending.
 //!
 //! Reading keeps [`HydroDatabase::source`] as written, so the provenance of converted data
-//! (the original file, its format, ULEN, ...) survives the conversion.
+//! (the original file, its format, ULEN, ...) survives the conversion. The `rho_source` entry of
+//! `source.metadata` is [`Source::rho_source`] in memory, written back in its place
+//! ([`Source::metadata_with_rho_source`]).
 
 use std::io;
 use std::path::Path;
@@ -16,7 +18,9 @@ use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
+use crate::database::{
+    Coefficients, Format, HydroDatabase, Matrix, RHO_SOURCE_KEY, RhoSource, Source, Warning,
+};
 use crate::error::{ReadError, ReadErrorKind, WriteError};
 use crate::text;
 
@@ -52,7 +56,7 @@ pub fn to_json(db: &HydroDatabase) -> Result<String, WriteError> {
         source: SourceOut {
             path: db.source.path.as_deref(),
             format: db.source.format,
-            metadata: MetaMap(&db.source.metadata),
+            metadata: MetaMap(db.source.metadata_with_rho_source()),
         },
         warnings: &db.warnings,
         rho: db.rho,
@@ -88,9 +92,10 @@ pub fn read(path: &Path) -> Result<HydroDatabase, ReadError> {
 ///
 /// Required fields: `schema`, `schema_version`, `omega`, `added_mass`, `damping`. The others
 /// may be absent (for files written by other tools): `a_inf`, `a_zero`, `depth` → `null`;
-/// `rho` → 1025, `g` → 9.81 (each noted in the metadata); `forward_speed` → 0; `dof_labels`
-/// → `Surge` ... `Yaw` per body; `bodies` → one per 6 DOFs; `has_data` → all true; `source` →
-/// format `json`; `warnings` → none. Unknown fields are ignored.
+/// `rho` → 1025, `g` → 9.81 (noted as [`RhoSource::JsonDefault`] and a `g_source` entry);
+/// `forward_speed` → 0; `dof_labels` → `Surge` ... `Yaw` per body; `bodies` → one per 6 DOFs;
+/// `has_data` → all true; `source` → format `json`; `warnings` → none. Unknown fields are
+/// ignored.
 ///
 /// # Errors
 /// - [`ReadErrorKind::Empty`] for blank text;
@@ -214,14 +219,7 @@ fn from_wire(w: WireIn) -> Result<HydroDatabase, ReadError> {
         }
     };
     let mut metadata_notes = Vec::new();
-    let rho = match w.rho {
-        Some(v) => positive("rho", v)?,
-        None => {
-            metadata_notes
-                .push(("rho_source".to_string(), "default (absent from the JSON)".to_string()));
-            DEFAULT_RHO
-        }
-    };
+    let rho = w.rho.map(|v| positive("rho", v)).transpose()?;
     let g = match w.g {
         Some(v) => positive("g", v)?,
         None => {
@@ -249,10 +247,22 @@ fn from_wire(w: WireIn) -> Result<HydroDatabase, ReadError> {
         Some(s) => Source {
             path: s.path,
             format: s.format.unwrap_or(Format::Json),
+            rho_source: None,
             metadata: s.metadata.unwrap_or_default(),
         },
-        None => Source { path: None, format: Format::Json, metadata: Vec::new() },
+        None => Source { path: None, format: Format::Json, rho_source: None, metadata: Vec::new() },
     };
+    // The `rho_source` entry is the typed field (put back in its place by `to_json`); without
+    // `rho`, the default is.
+    source.rho_source = match rho {
+        Some(_) => source
+            .metadata
+            .iter()
+            .position(|(k, _)| k == RHO_SOURCE_KEY)
+            .map(|at| RhoSource::from_words(&source.metadata.remove(at).1)),
+        None => Some(RhoSource::JsonDefault),
+    };
+    let rho = rho.unwrap_or(DEFAULT_RHO);
     source.metadata.extend(metadata_notes);
     Ok(HydroDatabase {
         omega: w.omega,
@@ -391,12 +401,12 @@ struct SourceIn {
 }
 
 /// Metadata as a JSON object whose key order is the database's order.
-struct MetaMap<'a>(&'a [(String, String)]);
+struct MetaMap<'a>(Vec<(&'a str, &'a str)>);
 
 impl Serialize for MetaMap<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         let mut map = serializer.serialize_map(Some(self.0.len()))?;
-        for (k, v) in self.0 {
+        for (k, v) in &self.0 {
             map.serialize_entry(k, v)?;
         }
         map.end()

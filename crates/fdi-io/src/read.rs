@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::Path;
 
-use crate::database::{Format, HydroDatabase, Warning};
+use crate::database::{Format, HydroDatabase, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
 use crate::{capytaine, csv, nemoh, neutral, veres, wamit};
 
@@ -91,7 +91,7 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<HydroDatabase, ReadErr
     for (name, _) in given.iter().filter(|(name, set)| *set && !applies(name)) {
         db.warnings.push(Warning {
             line: None,
-            code: "option-ignored".into(),
+            code: WarningCode::OptionIgnored,
             message: format!(
                 "the {name} option does not apply to {} files and was ignored",
                 format.name()

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::database::{Coefficients, Matrix, Warning};
+use crate::database::{Coefficients, Matrix, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
 use crate::text;
 
@@ -173,7 +173,7 @@ impl LongTable {
         if !partial.is_empty() {
             warnings.push(Warning {
                 line: None,
-                code: "missing-rows".into(),
+                code: WarningCode::MissingRows,
                 message: format!(
                     "couplings present at only some frequencies, set to 0 at the others: {}",
                     partial.join(", ")
@@ -183,7 +183,7 @@ impl LongTable {
         if n_freqs == 0 {
             warnings.push(Warning {
                 line: None,
-                code: "no-frequencies".into(),
+                code: WarningCode::NoFrequencies,
                 message: "the file has no finite positive frequency, only limit values".into(),
             });
         }
@@ -256,7 +256,7 @@ impl DuplicateTally {
         let (line, first) = self.first?;
         Some(Warning {
             line: Some(line),
-            code: "duplicate-row".into(),
+            code: WarningCode::DuplicateRow,
             message: format!(
                 "{} row(s) repeat an earlier row with identical values and were ignored (first: line {line} repeats line {first})",
                 self.count

@@ -1,6 +1,6 @@
 //! Databases built by hand for the tests of the conversions and writers of this crate.
 
-use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
+use crate::database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning, WarningCode};
 
 /// A database of `n_bodies` rigid bodies plus `n_generalised` modes on `n_freqs` frequencies,
 /// every value distinct (`A(i,k,f) = 1000 i + 100 k + f + 1`, damping the same plus 0.5,
@@ -38,6 +38,7 @@ pub(crate) fn sample(n_bodies: usize, n_generalised: usize, n_freqs: usize) -> H
         source: Source {
             path: Some("sample.1".into()),
             format: Format::Wamit,
+            rho_source: None,
             metadata: vec![
                 ("ulen".into(), "1".into()),
                 ("note".into(), "a \"quoted\" value".into()),
@@ -45,7 +46,7 @@ pub(crate) fn sample(n_bodies: usize, n_generalised: usize, n_freqs: usize) -> H
         },
         warnings: vec![Warning {
             line: Some(3),
-            code: "duplicate-row".into(),
+            code: WarningCode::DuplicateRow,
             message: "one row repeated".into(),
         }],
     }

@@ -37,7 +37,7 @@
 
 use std::path::Path;
 
-use crate::database::{Coefficients, Format, HydroDatabase, Source, Warning};
+use crate::database::{Coefficients, Format, HydroDatabase, Source, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
 use crate::text;
 
@@ -324,14 +324,14 @@ pub fn parse(text: &str, options: &VeresOptions) -> Result<HydroDatabase, ReadEr
     if let Some(line) = heading_dependent {
         warnings.push(Warning {
             line: Some(line),
-            code: "heading-dependent".into(),
+            code: WarningCode::HeadingDependent,
             message: "added mass or damping differ between headings; the first heading's values were used".into(),
         });
     }
     if let Some(line) = additional_nonzero {
         warnings.push(Warning {
             line: Some(line),
-            code: "additional-matrices-ignored".into(),
+            code: WarningCode::AdditionalMatricesIgnored,
             message: "the version-2 additional added-mass/damping matrices are nonzero; only the first matrices are in the database".into(),
         });
     }
@@ -391,7 +391,7 @@ pub fn parse(text: &str, options: &VeresOptions) -> Result<HydroDatabase, ReadEr
         bodies: vec![if ship.is_empty() { "Ship".to_string() } else { ship.to_string() }],
         dof_labels: HydroDatabase::dof_labels_for_bodies(1, NDOF),
         has_data,
-        source: Source { path: None, format: Format::Veres, metadata },
+        source: Source { path: None, format: Format::Veres, rho_source: None, metadata },
         warnings,
     })
 }

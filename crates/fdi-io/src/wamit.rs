@@ -33,7 +33,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use crate::database::{Format, HydroDatabase, Source, Warning};
+use crate::database::{Format, HydroDatabase, Source, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
 use crate::table::{self, DuplicateTally, Freq, LongTable};
 use crate::text;
@@ -283,7 +283,7 @@ impl Context {
                 None => self.ulen = Some((l, ".out")),
                 Some(o) if o.to_bits() != l.to_bits() => self.warnings.push(Warning {
                     line: None,
-                    code: "ulen-overridden".into(),
+                    code: WarningCode::UlenOverridden,
                     message: format!(
                         "the .out gives length scale {}, the option {} was used",
                         text::show(l),
@@ -457,7 +457,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         None => {
             ctx.warnings.push(Warning {
                 line: None,
-                code: "ulen-assumed".into(),
+                code: WarningCode::UlenAssumed,
                 message: "no .out beside the file and no length-scale option: ULEN = 1 m assumed"
                     .into(),
             });
@@ -510,7 +510,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
     if let Some(line) = limit_damping {
         warnings.push(Warning {
             line: Some(line),
-            code: "limit-damping-ignored".into(),
+            code: WarningCode::LimitDampingIgnored,
             message: "a PER = -1 or 0 row has a nonzero fifth column; damping at ω = 0 and ω = ∞ is taken as 0".into(),
         });
     }
@@ -550,7 +550,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         bodies: (1..=n_bodies).map(|b| format!("Body {b}")).collect(),
         dof_labels: HydroDatabase::dof_labels_for_bodies(n_bodies, n_dofs),
         has_data: asm.has_data,
-        source: Source { path: None, format: Format::Wamit, metadata },
+        source: Source { path: None, format: Format::Wamit, rho_source: None, metadata },
         warnings,
     })
 }

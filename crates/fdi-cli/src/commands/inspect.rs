@@ -22,7 +22,7 @@ use std::fmt::Write as _;
 use std::io::Read as _;
 use std::path::Path;
 
-use fdi_io::{Format, HydroDatabase, Matrix};
+use fdi_io::{Format, HydroDatabase, Matrix, WarningCode};
 use serde::Serialize;
 
 use crate::args::{InspectArgs, ReadArgs};
@@ -68,10 +68,10 @@ pub(crate) fn reader_format(path: &Path, args: &ReadArgs, db: &HydroDatabase) ->
 /// Where ρ came from, in words: the reader's `rho_source` metadata, else the option for
 /// WAMIT (whose files are nondimensional), else the file.
 pub(crate) fn rho_source(db: &HydroDatabase, reader: Format, args: &ReadArgs) -> String {
-    if let Some((_, s)) = db.source.metadata.iter().find(|(k, _)| k == "rho_source") {
-        return s.clone();
+    if let Some(s) = &db.source.rho_source {
+        return s.to_string();
     }
-    if db.warnings.iter().any(|w| w.code == "missing-rho") {
+    if db.warnings.iter().any(|w| w.code == WarningCode::MissingRho) {
         return "not in the file; the code's default".to_string();
     }
     match reader {
@@ -360,9 +360,9 @@ impl Inspection {
                 format: db.source.format.name(),
                 metadata: db
                     .source
-                    .metadata
-                    .iter()
-                    .map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
+                    .metadata_with_rho_source()
+                    .into_iter()
+                    .map(|(k, v)| (k.to_string(), serde_json::Value::String(v.to_string())))
                     .collect(),
             },
             bodies: db.bodies.clone(),
@@ -390,7 +390,7 @@ impl Inspection {
                 .iter()
                 .map(|w| WarningOut {
                     line: w.line,
-                    code: w.code.clone(),
+                    code: w.code.to_string(),
                     message: w.message.clone(),
                 })
                 .collect(),

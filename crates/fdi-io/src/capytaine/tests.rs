@@ -463,7 +463,7 @@ fn nan_frequency_is_skipped_with_a_warning() {
     assert_eq!(db.omega, vec![0.5, 2.0]);
     check_known(&db);
     assert_eq!(db.warnings.len(), 1);
-    assert_eq!(db.warnings[0].code, "nan-skipped");
+    assert_eq!(db.warnings[0].code, WarningCode::NanSkipped);
     assert_eq!(
         db.warnings[0].message,
         "omega = 1 rad/s skipped: 6 of 36 couplings are NaN (failed solve)"
@@ -480,7 +480,7 @@ fn coupling_nan_everywhere_has_no_data() {
     assert_eq!(db.has_data.iter().filter(|&&h| h).count(), 35);
     assert_eq!(db.added_mass.coupling(0, 5), &[0.0, 0.0]);
     assert_eq!(db.warnings.len(), 1);
-    assert_eq!(db.warnings[0].code, "nan-coupling");
+    assert_eq!(db.warnings[0].code, WarningCode::NanCoupling);
     assert!(
         db.warnings[0].message.starts_with("coupling 1-6 (force `Surge`, motion `Yaw`)"),
         "{}",
@@ -495,7 +495,7 @@ fn nan_limit_is_dropped_with_a_warning() {
     let db = parse(&spec.bytes()).unwrap();
     assert_eq!(db.a_inf, None);
     assert_eq!(db.warnings.len(), 1);
-    assert_eq!(db.warnings[0].code, "nan-limit");
+    assert_eq!(db.warnings[0].code, WarningCode::NanLimit);
 }
 
 #[test]
@@ -650,7 +650,7 @@ fn duplicate_labels_and_frequencies() {
     // The same frequency twice with the same values: kept once, with a warning.
     let db = parse(&Spec::new(&[0.5, 1.0, 0.5]).bytes()).unwrap();
     assert_eq!(db.omega, vec![0.5, 1.0]);
-    assert_eq!(db.warnings[0].code, "duplicate-frequency");
+    assert_eq!(db.warnings[0].code, WarningCode::DuplicateFrequency);
 }
 
 #[test]
@@ -922,7 +922,7 @@ fn fixture_with_nan() {
     let db = read(&p).unwrap();
     assert_eq!(db.omega, vec![0.5, 1.0, 1.5, 2.0, 3.0]);
     assert_eq!(db.warnings.len(), 1, "{:?}", db.warnings);
-    assert_eq!(db.warnings[0].code, "nan-skipped");
+    assert_eq!(db.warnings[0].code, WarningCode::NanSkipped);
     assert_eq!(
         db.warnings[0].message,
         "omega = 0.1 rad/s skipped: 36 of 36 couplings are NaN (failed solve)"
@@ -1018,7 +1018,8 @@ fn real_sphere_file() {
     assert_eq!(db.n_freqs(), 417);
     assert_eq!(db.omega[0], 0.08);
     assert!((db.omega[416] - 8.4).abs() < 1e-12);
-    let skipped: Vec<&Warning> = db.warnings.iter().filter(|w| w.code == "nan-skipped").collect();
+    let skipped: Vec<&Warning> =
+        db.warnings.iter().filter(|w| w.code == WarningCode::NanSkipped).collect();
     assert_eq!(skipped.len(), 3);
     assert_eq!(
         skipped[0].message,
@@ -1074,7 +1075,7 @@ fn forward_speed_uses_the_encounter_frequency() {
     assert!(db.source.metadata.contains(&("frequency".into(), "encounter".into())));
     let db = parse(&build(false, 1)).unwrap();
     assert_eq!(db.omega, vec![0.5, 1.0]);
-    assert_eq!(db.warnings[0].code, "wave-frequency-at-speed");
+    assert_eq!(db.warnings[0].code, WarningCode::WaveFrequencyAtSpeed);
     assert_eq!(
         err_kind(&build(true, 2)),
         ReadErrorKind::Unsupported(

@@ -39,6 +39,7 @@ fn limits_rows_any_order_and_directives() {
         db.source.metadata,
         [("g_source".to_string(), "option (no `# g` directive)".to_string())]
     );
+    assert_eq!(db.source.rho_source, None);
 }
 
 #[test]

@@ -58,7 +58,7 @@ fn missing_zone_is_a_warning() {
     let db = ok(text);
     assert!(db.coupling_has_data(1, 0));
     assert!(!db.coupling_has_data(0, 1));
-    assert_eq!(db.warnings[0].code, "missing-radiation");
+    assert_eq!(db.warnings[0].code, WarningCode::MissingRadiation);
     assert_eq!(
         db.warnings[0].message,
         "no zone (radiation problem) for Body 1__DoF 5: those motion columns carry no data"
@@ -137,7 +137,7 @@ Zone t=\"Motion of body 1 in DoF 5\",I=2,F=POINT\n0.0 -2.1 0.1 80.0 3.0\n0.1 -2.
     assert!(db.warnings.is_empty());
     let varying = irf.replace("0.1 8.0 0.9", "0.1 8.5 0.9");
     let db = parse(TWO, Some(&varying), &NemohOptions::default()).unwrap();
-    assert_eq!(db.warnings[0].code, "irf-ainf-varies");
+    assert_eq!(db.warnings[0].code, WarningCode::IrfAinfVaries);
     assert_eq!(db.a_inf.unwrap().get(0, 0), 8.0);
     let e = parse(
         TWO,
@@ -198,7 +198,7 @@ fn v2_fixture_with_irf_and_cal() {
     assert!(db.warnings.is_empty(), "{:?}", db.warnings);
     let meta = &db.source.metadata;
     assert!(meta.contains(&("nemoh_version".into(), "2".into())));
-    assert!(meta.contains(&("rho_source".into(), "Nemoh.cal".into())));
+    assert_eq!(db.source.rho_source, Some(RhoSource::NemohCal));
     assert!(meta.iter().any(|(k, v)| k == "irf_file" && v.ends_with("IRF.tec")));
 }
 

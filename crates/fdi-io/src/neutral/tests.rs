@@ -4,6 +4,7 @@
 #![allow(clippy::float_cmp)]
 
 use super::*;
+use crate::WarningCode;
 use crate::testutil::sample;
 
 fn err(text: &str) -> String {
@@ -84,13 +85,51 @@ fn minimal_file_gets_documented_defaults() {
     assert_eq!(db.dof_labels, ["Surge"]);
     assert_eq!(db.bodies, ["Body 1"]);
     assert_eq!(db.source.format, Format::Json);
+    assert_eq!(db.source.rho_source, Some(RhoSource::JsonDefault));
     assert_eq!(
         db.source.metadata,
+        [("g_source".to_string(), "default (absent from the JSON)".to_string())]
+    );
+    assert_eq!(
+        db.source.metadata_with_rho_source(),
         [
-            ("rho_source".to_string(), "default (absent from the JSON)".to_string()),
-            ("g_source".to_string(), "default (absent from the JSON)".to_string())
+            ("rho_source", "default (absent from the JSON)"),
+            ("g_source", "default (absent from the JSON)")
         ]
     );
+}
+
+#[test]
+fn rho_source_and_warning_codes_are_written_where_they_were() {
+    // The JSON of a Nemoh database written before `rho_source` was typed: read and written
+    // again byte for byte, the entry typed in memory.
+    let mut db = sample(1, 0, 2);
+    db.source.metadata = vec![
+        ("abscissa".into(), "w (rad/s) [rad/s]".into()),
+        ("rho_source".into(), "Nemoh.cal".into()),
+        ("g_source".into(), "Nemoh.cal".into()),
+        ("cal_file".into(), "Nemoh.cal".into()),
+    ];
+    db.warnings.push(Warning {
+        line: None,
+        code: WarningCode::Other("from-another-tool".into()),
+        message: "kept".into(),
+    });
+    let old = to_json(&db).unwrap();
+    let back = parse(&old).unwrap();
+    assert_eq!(back.source.rho_source, Some(RhoSource::NemohCal));
+    assert!(back.source.metadata.iter().all(|(k, _)| k != "rho_source"));
+    assert_eq!(back.warnings[0].code, WarningCode::DuplicateRow);
+    assert_eq!(back.warnings[1].code, WarningCode::Other("from-another-tool".into()));
+    assert_eq!(to_json(&back).unwrap(), old);
+    assert!(old.contains("\"code\": \"duplicate-row\""), "{old}");
+    // A CSV without `# rho` but with `# g`: the entry alone, then a conversion.
+    let mut db = sample(1, 0, 1);
+    db.source.rho_source = Some(RhoSource::CsvOption);
+    db.source.metadata = vec![("conversion".into(), "z_up_to_z_down".into())];
+    let keys: Vec<&str> = db.source.metadata_with_rho_source().iter().map(|e| e.0).collect();
+    assert_eq!(keys, ["rho_source", "conversion"]);
+    assert_eq!(parse(&to_json(&db).unwrap()).unwrap(), db);
 }
 
 #[test]

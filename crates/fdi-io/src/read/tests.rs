@@ -82,7 +82,7 @@ fn read_dispatches_and_passes_options() {
     let ignored: Vec<&str> = db
         .warnings
         .iter()
-        .filter(|w| w.code == "option-ignored")
+        .filter(|w| w.code == WarningCode::OptionIgnored)
         .map(|w| w.message.as_str())
         .collect();
     assert_eq!(ignored, ["the ulen option does not apply to veres files and was ignored"]);

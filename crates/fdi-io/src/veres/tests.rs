@@ -112,7 +112,7 @@ fn heading_dependence_is_reported() {
     let heave_row = heading_90 + 2 + 2; // frequency line, then rows 1, 2 of A: row 3 is heave
     lines[heave_row] = lines[heave_row].replacen("0.15000000E+08", "0.15500000E+08", 1);
     let db = parse(&lines.join("\r\n"), &VeresOptions::default()).unwrap();
-    let w = db.warnings.iter().find(|w| w.code == "heading-dependent").unwrap();
+    let w = db.warnings.iter().find(|w| w.code == WarningCode::HeadingDependent).unwrap();
     assert_eq!(w.line, Some(heave_row));
     // The first heading's values are used.
     assert!(close(db.added_mass.get(2, 2, 0), 1.5e7));
@@ -196,5 +196,5 @@ fn real_supply_vessel() {
     let meta = &db.source.metadata;
     assert!(meta.contains(&("headings".into(), "19".into())));
     assert!(meta.contains(&("veres_version".into(), "2".into())));
-    assert!(!db.warnings.iter().any(|w| w.code == "heading-dependent"));
+    assert!(!db.warnings.iter().any(|w| w.code == WarningCode::HeadingDependent));
 }

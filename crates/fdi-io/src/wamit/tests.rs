@@ -94,7 +94,7 @@ fn rows_in_any_order_are_sorted_by_omega() {
 fn partially_missing_pair_is_zero_with_warning() {
     let db = ok("1.0 1 1 1.0 0.1\n1.0 3 3 1.0 0.1\n2.0 1 1 2.0 0.2\n");
     assert_eq!(db.added_mass.coupling(2, 2), [0.0, RHO]);
-    let w = db.warnings.iter().find(|w| w.code == "missing-rows").unwrap();
+    let w = db.warnings.iter().find(|w| w.code == WarningCode::MissingRows).unwrap();
     assert_eq!(
         w.message,
         "couplings present at only some frequencies, set to 0 at the others: (3,3) at 1 of 2"
@@ -141,7 +141,7 @@ fn duplicate_rows() {
         "line 2: inconsistent data: row PER -1 I 1 J 1 repeats line 1 with different values (A 1 there, A 2 here)"
     );
     let db = ok("1.0 1 1 1.0 0.1\n1.0 1 1 1.0 0.1\n0.1E+01 1 1 0.1E+01 0.1\n");
-    let w = db.warnings.iter().find(|w| w.code == "duplicate-row").unwrap();
+    let w = db.warnings.iter().find(|w| w.code == WarningCode::DuplicateRow).unwrap();
     assert_eq!(w.line, Some(2));
     assert_eq!(
         w.message,
@@ -154,7 +154,7 @@ fn duplicate_rows() {
 fn limit_rows_with_five_columns_drop_the_damping() {
     let db = ok("-1.0 1 1 2.0 0.0\n0.0 1 1 1.0 0.5\n1.0 1 1 1.5 0.1\n");
     assert!(close(db.a_inf.as_ref().unwrap().get(0, 0), RHO));
-    let w = db.warnings.iter().find(|w| w.code == "limit-damping-ignored").unwrap();
+    let w = db.warnings.iter().find(|w| w.code == WarningCode::LimitDampingIgnored).unwrap();
     assert_eq!(w.line, Some(2));
 }
 

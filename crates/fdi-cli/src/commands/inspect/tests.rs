@@ -29,7 +29,12 @@ fn db2(a: [[[f64; 3]; 2]; 2], has_data: [bool; 4]) -> HydroDatabase {
         bodies: vec!["Body 1".into()],
         dof_labels: vec!["Heave".into(), "Pitch".into()],
         has_data: has_data.to_vec(),
-        source: fdi_io::Source { path: None, format: Format::Json, metadata: Vec::new() },
+        source: fdi_io::Source {
+            path: None,
+            format: Format::Json,
+            rho_source: None,
+            metadata: Vec::new(),
+        },
         warnings: Vec::new(),
     }
 }
