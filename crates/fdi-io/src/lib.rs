@@ -6,8 +6,8 @@
 //! line, writers with [`WriteError`]s that name the file.
 //!
 //! # Readers
-//! [`read`] detects the format ([`detect`]: by content, then extension) and passes the
-//! [`ReadOptions`] that apply; each format also has its own `parse` (text or bytes) and `read`
+//! [`read`] detects the format ([`detect`]: by content, then extension), passes the
+//! [`ReadOptions`] that apply and returns the database with the reader that ran ([`Read`]); each format also has its own `parse` (text or bytes) and `read`
 //! (file, with the files that belong beside it):
 //! - [`wamit`]: WAMIT `.1`, nondimensional, with `.out` (ULEN, g, depth, NBODY) and `.cfg`
 //!   (IPEROUT); ρ is an option (default 1025) and always recorded.
@@ -80,4 +80,4 @@ pub use database::{
 pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 /// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
 pub use fdi_radiation::UnknownName;
-pub use read::{ReadOptions, detect, read};
+pub use read::{Read, ReadOptions, detect, read};

@@ -1,7 +1,7 @@
 //! One entry point for every reader: [`read`] detects the format of a file (by content, then
 //! extension) unless [`ReadOptions::format`] names it, and passes on the options that apply.
 
-use std::io::Read;
+use std::io::Read as _;
 use std::path::Path;
 
 use crate::database::{Format, HydroDatabase, Warning, WarningCode};
@@ -37,7 +37,22 @@ impl Default for ReadOptions {
     }
 }
 
-/// Reads the hydrodynamic database in `path`, whatever code wrote it.
+/// What [`read`] returns: the database and the reader that produced it.
+///
+/// The reader is not always [`Source::format`](crate::Source::format): the JSON reader keeps the
+/// format recorded in the file (the code the data came from), so a converted WAMIT file reads as
+/// `reader: Format::Json` with `database.source.format == Format::Wamit`.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Read {
+    /// The database read.
+    pub database: HydroDatabase,
+    /// The reader that ran: [`ReadOptions::format`] when given, else what [`detect`] found.
+    pub reader: Format,
+}
+
+/// Reads the hydrodynamic database in `path`, whatever code wrote it, and says which reader
+/// read it.
 ///
 /// # Errors
 /// [`ReadErrorKind::Io`] when the file cannot be read, [`ReadErrorKind::UnknownFormat`] when
@@ -47,11 +62,12 @@ impl Default for ReadOptions {
 /// # Examples
 /// ```no_run
 /// use fdi_io::{read, ReadOptions};
-/// let db = read(std::path::Path::new("fpso.1"), &ReadOptions { ulen: Some(1.0), ..ReadOptions::default() })?;
-/// println!("{} DOFs, {} frequencies", db.n_dofs(), db.n_freqs());
+/// let read = read(std::path::Path::new("fpso.1"), &ReadOptions { ulen: Some(1.0), ..ReadOptions::default() })?;
+/// let db = &read.database;
+/// println!("{} DOFs, {} frequencies, read as {}", db.n_dofs(), db.n_freqs(), read.reader.name());
 /// # Ok::<(), fdi_io::ReadError>(())
 /// ```
-pub fn read(path: &Path, options: &ReadOptions) -> Result<HydroDatabase, ReadError> {
+pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
     let format = match options.format {
         Some(f) => f,
         None => detect(path, &head(path)?)?,
@@ -98,7 +114,7 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<HydroDatabase, ReadErr
             ),
         });
     }
-    Ok(db)
+    Ok(Read { database: db, reader: format })
 }
 
 /// The first bytes of `path`.

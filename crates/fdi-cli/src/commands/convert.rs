@@ -3,17 +3,15 @@
 //!
 //! The reader's warnings and a one-line summary go to stderr, so stdout carries only the JSON.
 
-use std::path::Path;
+use fdi_io::{Format, HydroDatabase};
 
-use fdi_io::HydroDatabase;
-
-use super::inspect::{fmt_sig, reader_format, rho_source};
+use super::inspect::{fmt_sig, rho_source};
 use crate::args::ConvertArgs;
 use crate::output;
 
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
-    let db = super::read_database(&args.input, &args.read)?;
+    let fdi_io::Read { database: db, reader, .. } = super::read_database(&args.input, &args.read)?;
     let json = fdi_io::neutral::to_json(&db)?;
     let to_stdout = args.output.as_os_str() == "-";
     let file = args.input.display();
@@ -27,12 +25,12 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
         super::wrote(&args.output, fdi_io::write_atomic(&args.output, json.as_bytes()))?;
     }
     let target = if to_stdout { "stdout".to_string() } else { args.output.display().to_string() };
-    output::note(&format!("wrote {target}: {}", summary(&db, &args.input, args)));
+    output::note(&format!("wrote {target}: {}", summary(&db, reader, args)));
     Ok(())
 }
 
 /// `6 DOFs, 58 frequencies 0.0383..5.98 rad/s, A∞ present, rho 1025 kg/m³ (default, --rho)`.
-fn summary(db: &HydroDatabase, input: &Path, args: &ConvertArgs) -> String {
+fn summary(db: &HydroDatabase, reader: Format, args: &ConvertArgs) -> String {
     let freqs = match (db.omega.first(), db.omega.last()) {
         (Some(lo), Some(hi)) => {
             format!("{} frequencies {}..{} rad/s", db.n_freqs(), fmt_sig(*lo, 3), fmt_sig(*hi, 3))
@@ -45,7 +43,6 @@ fn summary(db: &HydroDatabase, input: &Path, args: &ConvertArgs) -> String {
         (false, true) => "no A∞, A(0) present",
         (false, false) => "no A∞",
     };
-    let reader = reader_format(input, &args.read, db);
     format!(
         "{} DOFs, {freqs}, {limits}, rho {} kg/m³ ({})",
         db.n_dofs(),

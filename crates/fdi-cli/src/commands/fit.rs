@@ -193,7 +193,7 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<()> {
         // inside the identification.
         rayon::spawn(|| ());
     }
-    let db = super::read_database(&args.input, &config.read_args())?;
+    let db = super::read_database(&args.input, &config.read_args())?.database;
     let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
     let outputs = Outputs {
         model: args.output.clone(),

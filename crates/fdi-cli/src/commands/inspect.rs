@@ -19,7 +19,6 @@
 
 use fdi_radiation::clean::spikes as wild_points;
 use std::fmt::Write as _;
-use std::io::Read as _;
 use std::path::Path;
 
 use fdi_io::{Format, HydroDatabase, Matrix, WarningCode};
@@ -41,28 +40,13 @@ const SYMMETRY_TOLERANCE: f64 = 1e-2;
 
 /// Runs `fdi inspect`.
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let db = super::read_database(&args.input, &args.read)?;
-    let reader = reader_format(&args.input, &args.read, &db);
+    let fdi_io::Read { database: db, reader, .. } = super::read_database(&args.input, &args.read)?;
     let report = Inspection::new(&db, &args.input, reader, &args.read);
     if args.json {
         output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))
     } else {
         output::stdout(&report.human())
     }
-}
-
-/// The reader that read `path`: the `--format` given, else what detection picks (as
-/// [`fdi_io::read`] does), else the format the database records.
-pub(crate) fn reader_format(path: &Path, args: &ReadArgs, db: &HydroDatabase) -> Format {
-    if let Some(f) = args.format.and_then(|f| f.to_format()) {
-        return f;
-    }
-    let mut head = Vec::new();
-    let detected = std::fs::File::open(path)
-        .and_then(|f| f.take(4096).read_to_end(&mut head))
-        .ok()
-        .and_then(|_| fdi_io::detect(path, &head).ok());
-    detected.unwrap_or(db.source.format)
 }
 
 /// Where ρ came from, in words: the reader's `rho_source` metadata, else the option for

@@ -25,9 +25,9 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Reads a hydrodynamic database as `args` say; a missing file is a usage error (exit 2), a
-/// file that cannot be read or parsed a data error (exit 1).
-pub(crate) fn read_database(path: &Path, args: &ReadArgs) -> anyhow::Result<fdi_io::HydroDatabase> {
+/// Reads a hydrodynamic database as `args` say, with the reader that ran; a missing file is a
+/// usage error (exit 2), a file that cannot be read or parsed a data error (exit 1).
+pub(crate) fn read_database(path: &Path, args: &ReadArgs) -> anyhow::Result<fdi_io::Read> {
     if !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }

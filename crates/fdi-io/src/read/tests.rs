@@ -67,8 +67,11 @@ fn unknown_formats_say_what_is_supported() {
 
 #[test]
 fn read_dispatches_and_passes_options() {
-    let db = read(&data("wamit/twobody.1"), &ReadOptions { rho: 1000.0, ..ReadOptions::default() })
-        .unwrap();
+    let read_wamit =
+        read(&data("wamit/twobody.1"), &ReadOptions { rho: 1000.0, ..ReadOptions::default() })
+            .unwrap();
+    assert_eq!(read_wamit.reader, Format::Wamit);
+    let db = read_wamit.database;
     assert_eq!(db.source.format, Format::Wamit);
     assert_eq!(db.rho, 1000.0);
     assert_eq!(db.added_mass.get(0, 0, 0), 0.9 * 1000.0 * 8.0);
@@ -76,7 +79,8 @@ fn read_dispatches_and_passes_options() {
         &data("veres/v2-two-speeds.re7"),
         &ReadOptions { speed: Some(5.0), ulen: Some(2.0), ..ReadOptions::default() },
     )
-    .unwrap();
+    .unwrap()
+    .database;
     assert_eq!(db.source.format, Format::Veres);
     assert_eq!(db.forward_speed, 5.0);
     let ignored: Vec<&str> = db
@@ -86,11 +90,11 @@ fn read_dispatches_and_passes_options() {
         .map(|w| w.message.as_str())
         .collect();
     assert_eq!(ignored, ["the ulen option does not apply to veres files and was ignored"]);
-    let db =
+    let r =
         read(&data("nemoh/v2/Results/RadiationCoefficients.tec"), &ReadOptions::default()).unwrap();
-    assert_eq!(db.source.format, Format::Nemoh);
-    let db = read(&data("csv/heave-pitch.csv"), &ReadOptions::default()).unwrap();
-    assert_eq!(db.source.format, Format::Csv);
+    assert_eq!((r.reader, r.database.source.format), (Format::Nemoh, Format::Nemoh));
+    let r = read(&data("csv/heave-pitch.csv"), &ReadOptions::default()).unwrap();
+    assert_eq!((r.reader, r.database.source.format), (Format::Csv, Format::Csv));
     // --format overrides detection.
     let e = read(
         &data("csv/heave-pitch.csv"),
@@ -112,14 +116,16 @@ fn read_dispatches_and_passes_options() {
 #[test]
 fn json_written_by_convert_reads_back() {
     let dir = tempfile::tempdir().unwrap();
-    let db = read(&data("wamit/twobody.1"), &ReadOptions::default()).unwrap();
+    let db = read(&data("wamit/twobody.1"), &ReadOptions::default()).unwrap().database;
     let out = dir.path().join("twobody.json");
     crate::atomic::write_atomic(&out, neutral::to_json(&db).unwrap().as_bytes()).unwrap();
     let back = read(&out, &ReadOptions::default()).unwrap();
-    assert_eq!(back, db);
+    // The JSON reader ran; the database still names the code the data came from.
+    assert_eq!(back.reader, Format::Json);
+    assert_eq!(back.database, db);
     let csv_out = dir.path().join("twobody.csv");
     crate::atomic::write_atomic(&csv_out, csv::to_csv(&db).as_bytes()).unwrap();
-    let back = read(&csv_out, &ReadOptions::default()).unwrap();
+    let back = read(&csv_out, &ReadOptions::default()).unwrap().database;
     assert_eq!(back.added_mass, db.added_mass);
     assert_eq!(back.a_inf, db.a_inf);
 }
@@ -138,7 +144,7 @@ fn real_files_read_by_detection() {
         if !path.is_file() {
             continue;
         }
-        let db = read(&path, &ReadOptions::default()).unwrap();
+        let db = read(&path, &ReadOptions::default()).unwrap().database;
         assert_eq!(
             (db.source.format, db.n_dofs(), db.n_freqs()),
             (format, n_dofs, n_freqs),
