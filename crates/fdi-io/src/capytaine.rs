@@ -53,10 +53,7 @@ pub fn is_netcdf(bytes: &[u8]) -> bool {
 /// # Errors
 /// As [`parse`], with the path attached, or [`ReadErrorKind::Io`] when the file cannot be read.
 pub fn read(path: &Path) -> Result<HydroDatabase, ReadError> {
-    let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, &e))?;
-    let mut db = parse(&bytes).map_err(|e| e.with_path(path))?;
-    db.source.path = Some(path.display().to_string());
-    Ok(db)
+    crate::read::attach_path(path, parse(&crate::text::read_bytes(path)?))
 }
 
 /// Parses the bytes of a Capytaine NetCDF file (NetCDF-3 or NetCDF-4) into a database.

@@ -56,10 +56,7 @@ impl Default for CsvOptions {
 /// # Errors
 /// As [`parse`], with the path attached.
 pub fn read(path: &Path, options: &CsvOptions) -> Result<HydroDatabase, ReadError> {
-    let text = text::read_text(path)?;
-    let mut db = parse(&text, options).map_err(|e| e.with_path(path))?;
-    db.source.path = Some(path.display().to_string());
-    Ok(db)
+    crate::read::attach_path(path, parse(&text::read_text(path)?, options))
 }
 
 /// Parses CSV text in fdi's layout.

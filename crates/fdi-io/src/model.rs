@@ -66,7 +66,7 @@ impl SourceInfo {
     /// # Errors
     /// [`ReadErrorKind::Io`] when the file cannot be read.
     pub fn from_file(file: &Path, format: &str) -> Result<Self, ReadError> {
-        let bytes = std::fs::read(file).map_err(|e| ReadError::io(file, &e))?;
+        let bytes = crate::text::read_bytes(file)?;
         Ok(SourceInfo {
             file: file.display().to_string(),
             format: format.to_string(),
@@ -418,8 +418,7 @@ pub fn read_json(path: &Path) -> Result<ModelFile, ReadError> {
 /// # Errors
 /// As [`parse_msgpack`], with the path, or [`ReadErrorKind::Io`].
 pub fn read_msgpack(path: &Path) -> Result<ModelFile, ReadError> {
-    let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, &e))?;
-    parse_msgpack(&bytes).map_err(|e| e.with_path(path))
+    parse_msgpack(&crate::text::read_bytes(path)?).map_err(|e| e.with_path(path))
 }
 
 /// Whether `path` names a MessagePack model (extension `.msgpack` or `.mpk`, any case).

@@ -91,9 +91,8 @@ pub fn read(path: &Path, options: &NemohOptions) -> Result<HydroDatabase, ReadEr
         Some(p) => Some(parse_cal(&text::read_text(p)?).map_err(|e| e.with_path(p))?),
         None => None,
     };
-    let mut db = build(&text, irf.as_ref().map(|(p, t)| (p.clone(), t.as_str())), cal, options)
-        .map_err(|e| e.with_path(path))?;
-    db.source.path = Some(path.display().to_string());
+    let irf = irf.as_ref().map(|(p, t)| (p.clone(), t.as_str()));
+    let mut db = crate::read::attach_path(path, build(&text, irf, cal, options))?;
     if let Some(p) = cal_path {
         db.source.metadata.push(("cal_file".into(), p.display().to_string()));
     }

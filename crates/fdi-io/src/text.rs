@@ -20,10 +20,14 @@ pub(crate) fn decode(bytes: &[u8]) -> Cow<'_, str> {
     String::from_utf8_lossy(bytes)
 }
 
+/// Reads a file's bytes, naming the path on failure.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
+    std::fs::read(path).map_err(|e| ReadError::io(path, &e))
+}
+
 /// Reads a file as text, naming the path on failure.
 pub(crate) fn read_text(path: &Path) -> Result<String, ReadError> {
-    let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, &e))?;
-    Ok(decode(&bytes).into_owned())
+    Ok(decode(&read_bytes(path)?).into_owned())
 }
 
 /// The lines of `text` with their 1-based numbers, a trailing `\r` and a leading byte-order
