@@ -49,8 +49,8 @@ pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
     }
 }
 
-/// Where ρ came from, in words: the reader's `rho_source` metadata, else the option for
-/// WAMIT (whose files are nondimensional), else the file.
+/// Where ρ came from, in words: the reader's [`fdi_io::Source::rho_source`], else the option
+/// for WAMIT (whose files are nondimensional), else the file.
 pub(crate) fn rho_source(db: &HydroDatabase, reader: Format, args: &ReadArgs) -> String {
     if let Some(s) = &db.source.rho_source {
         return s.to_string();
