@@ -319,54 +319,27 @@ pub trait Choice: Copy + Sized + Send + Sync + 'static {
     }
 }
 
+/// The library enums name themselves (`ALL`, `name`, `description`); this only lists which of
+/// their values a user may name.
 macro_rules! choice {
-    ($t:ty { $($v:path => $w:literal: $h:literal),* $(,)? }) => {
+    ($t:ty, $all:expr) => {
         impl Choice for $t {
-            const ALL: &'static [Self] = &[$($v),*];
+            const ALL: &'static [Self] = &$all;
             fn word(self) -> &'static str {
-                match self {
-                    $($v => $w,)*
-                    #[allow(unreachable_patterns)]
-                    _ => "unknown",
-                }
+                self.name()
             }
             fn help(self) -> &'static str {
-                match self {
-                    $($v => $h,)*
-                    #[allow(unreachable_patterns)]
-                    _ => "",
-                }
+                self.description()
             }
         }
     };
 }
 
-choice!(Format {
-    Format::Wamit => "wamit": "WAMIT `.1` (with `.out`/`.cfg` beside it)",
-    Format::Veres => "veres": "ShipX/VERES `.re7`",
-    Format::Nemoh => "nemoh": "Nemoh `RadiationCoefficients.tec`",
-    Format::Capytaine => "capytaine": "Capytaine NetCDF `.nc`",
-    Format::Csv => "csv": "fdi's CSV layout (docs/hydro-db-csv.md)",
-    Format::Json => "json": "fdi's tool-neutral JSON (docs/hydro-db-json.md)",
-});
-choice!(AInf {
-    AInf::Given => "given": "Use the file's infinite-frequency added mass (WA)",
-    AInf::Estimate => "estimate": "Estimate A∞ from the data (NA), as for strip-theory codes",
-});
-choice!(OrderRule {
-    OrderRule::Both => "both": "Both R² of A and B must reach the threshold (default)",
-    OrderRule::Either => "either": "Either R² reaching it suffices (the original toolbox's loop)",
-});
-choice!(Method {
-    Method::Levy => "levy": "Levy's linearised least squares (one solve)",
-    Method::SanathananKoerner => "sk": "Sanathanan–Koerner iteration (default)",
-    Method::GaussNewton => "gn": "Gauss–Newton / Levenberg–Marquardt on the output error, started from SK",
-});
-choice!(PassivityMode {
-    PassivityMode::Check => "check": "Exact test of every diagonal model, reported",
-    PassivityMode::Select => "select": "The lowest order meeting R² that is also passive",
-    PassivityMode::Enforce => "enforce": "Make non-passive diagonal models passive with the least loss of accuracy",
-});
+choice!(Format, Format::ALL);
+choice!(AInf, AInf::USER);
+choice!(OrderRule, OrderRule::ALL);
+choice!(Method, Method::ALL);
+choice!(PassivityMode, PassivityMode::USER_FACING);
 
 /// Serde of an optional [`Choice`] as its word.
 mod choice {

@@ -4,11 +4,12 @@
 //! [`model::ModelFile::from_identification`] turns the result into the model file; [`config`] is the
 //! fit configuration (TOML, and the options a model file records) and its typed plan. Every reader produces one
 //! [`HydroDatabase`] (dimensional SI, ascending frequencies, `(force, motion)` index order,
-//! the producing code's axes). Errors are [`ReadError`]s that name the file and the line.
+//! the producing code's axes). Readers fail with [`ReadError`]s that name the file and the
+//! line, writers with [`WriteError`]s that name the file.
 //!
 //! # Readers
-//! [`read`] detects the format ([`detect`]: by content, then extension) and passes the
-//! [`ReadOptions`] that apply; each format also has its own `parse` (text or bytes) and `read`
+//! [`read`] detects the format ([`detect`]: by content, then extension), passes the
+//! [`ReadOptions`] that apply and returns the database with the reader that ran ([`Read`]); each format also has its own `parse` (text or bytes) and `read`
 //! (file, with the files that belong beside it):
 //! - [`wamit`]: WAMIT `.1`, nondimensional, with `.out` (ULEN, g, depth, NBODY) and `.cfg`
 //!   (IPEROUT); ρ is an option (default 1025) and always recorded.
@@ -77,6 +78,10 @@ pub mod veres;
 pub mod wamit;
 
 pub use atomic::write_atomic;
-pub use database::{Coefficients, Format, HydroDatabase, Matrix, Source, Warning};
-pub use error::{ReadError, ReadErrorKind};
-pub use read::{ReadOptions, detect, read};
+pub use database::{
+    Coefficients, Format, HydroDatabase, Matrix, RhoSource, Source, Warning, WarningCode,
+};
+pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
+/// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
+pub use fdi_radiation::UnknownName;
+pub use read::{Read, ReadOptions, detect, read};

@@ -1,76 +1,7 @@
-//! Errors of the radiation-identification layer.
+//! Errors of the radiation-identification layer. Invalid input data are fdi-fit's
+//! [`DataError`] (one type for both layers, re-exported as `fdi_radiation::DataError`).
 
-use fdi_fit::{FitError, PolyError};
-
-/// Problems with the frequency data of one coupling.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum DataError {
-    /// No frequencies at all.
-    #[error("no frequency samples")]
-    Empty,
-    /// An array does not have one entry per frequency.
-    #[error("{what} has {got} entries but there are {expected} frequencies")]
-    LengthMismatch {
-        /// Which array (`added_mass`, `damping`).
-        what: &'static str,
-        /// Its length.
-        got: usize,
-        /// The number of frequencies.
-        expected: usize,
-    },
-    /// A value is NaN or infinite.
-    #[error("non-finite {what} at index {index}: {value}")]
-    NonFinite {
-        /// Which quantity (`frequency`, `added mass`, `damping`).
-        what: &'static str,
-        /// Sample index (0-based).
-        index: usize,
-        /// The value found.
-        value: f64,
-    },
-    /// A frequency is zero or negative (drop ω = 0 before identification: K(jω)/(jω) is undefined there).
-    #[error(
-        "frequency at index {index} is {value} rad/s; frequencies must be positive (drop w = 0)"
-    )]
-    NotPositive {
-        /// Sample index (0-based).
-        index: usize,
-        /// The frequency found.
-        value: f64,
-    },
-    /// Frequencies are not strictly increasing.
-    #[error(
-        "frequencies must be strictly increasing: index {index} has {value} rad/s after {previous} rad/s"
-    )]
-    NotIncreasing {
-        /// Sample index (0-based) of the offending frequency.
-        index: usize,
-        /// Its value, rad/s.
-        value: f64,
-        /// The frequency before it, rad/s.
-        previous: f64,
-    },
-    /// An index to drop is out of range.
-    #[error("frequency index {index} is out of range for {n_freqs} frequencies")]
-    IndexOutOfRange {
-        /// The index asked.
-        index: usize,
-        /// Number of frequencies.
-        n_freqs: usize,
-    },
-    /// A frequency range is empty or inverted.
-    #[error("invalid frequency range [{lo}, {hi}] rad/s")]
-    BadRange {
-        /// Lower end, rad/s.
-        lo: f64,
-        /// Upper end, rad/s.
-        hi: f64,
-    },
-    /// The added mass and damping are identically zero: there is nothing to identify.
-    #[error("added mass and damping are identically zero")]
-    AllZero,
-}
+use fdi_fit::{DataError, FitError, PolyError};
 
 /// Why an identification could not be carried out.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -131,16 +62,67 @@ pub enum RadiationError {
         /// The order.
         order: usize,
     },
-    /// The whole-matrix input is inconsistent.
-    #[error("matrix data: {what}")]
-    Matrix {
-        /// What is wrong.
-        what: String,
+    /// A [`MatrixData`](crate::MatrixData) with no degrees of freedom.
+    #[error("matrix data: n_dofs is 0")]
+    NoDofs,
+    /// A coefficient array of a [`MatrixData`](crate::MatrixData) does not hold
+    /// `n_dofs × n_dofs × n_freqs` values.
+    #[error(
+        "matrix data: {what} has {got} values, expected {n_dofs}*{n_dofs}*{n_freqs} = {}",
+        n_dofs * n_dofs * n_freqs
+    )]
+    MatrixLength {
+        /// Which array (`added_mass`, `damping`).
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// Number of degrees of freedom.
+        n_dofs: usize,
+        /// Number of frequencies.
+        n_freqs: usize,
     },
-    /// The time grid for the impulse response is invalid.
-    #[error("invalid time grid: {what}")]
+    /// The A∞ matrix of a [`MatrixData`](crate::MatrixData) does not hold `n_dofs × n_dofs`
+    /// values.
+    #[error("matrix data: a_inf has {got} values, expected {expected}")]
+    AInfLength {
+        /// Its length.
+        got: usize,
+        /// `n_dofs × n_dofs`.
+        expected: usize,
+    },
+    /// An entry of the A∞ matrix of a [`MatrixData`](crate::MatrixData) is NaN or infinite.
+    #[error("matrix data: a_inf[{index}] is {value}")]
+    NonFiniteAInfEntry {
+        /// Row-major index of the entry.
+        index: usize,
+        /// The value found.
+        value: f64,
+    },
+    /// A [`CouplingOverride`](crate::CouplingOverride) names a coupling outside the matrix.
+    #[error("matrix data: override for coupling ({i}, {k}) with {n_dofs} DOFs")]
+    OverrideOutOfRange {
+        /// Force DOF of the override (0-based).
+        i: usize,
+        /// Motion DOF of the override (0-based).
+        k: usize,
+        /// Number of degrees of freedom.
+        n_dofs: usize,
+    },
+    /// The frequency grid of the MIMO passivity check is empty.
+    #[error("matrix data: empty frequency grid for the MIMO passivity check")]
+    EmptyGrid,
+    /// The self-adjoint eigensolver of the MIMO passivity check did not converge.
+    #[error("matrix data: eigensolver failed at {omega} rad/s: NoConvergence")]
+    Eigensolver {
+        /// The frequency, rad/s.
+        omega: f64,
+    },
+    /// The time grid asked for the impulse response is invalid.
+    #[error("invalid time grid: t_max = {t_max}, n = {n}; need t_max > 0 and n >= 2")]
     TimeGrid {
-        /// What is wrong.
-        what: String,
+        /// The final time asked, s.
+        t_max: f64,
+        /// The number of times asked.
+        n: usize,
     },
 }

@@ -32,7 +32,7 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<()> {
         // inside the identification.
         rayon::spawn(|| ());
     }
-    let db = super::read_database(&args.input, &settings.config.read_options())?;
+    let db = super::read_database(&args.input, &settings.config.read_options())?.database;
     let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
     execute(&db, source, settings.config, &settings.outputs).map(|_| ())
 }

@@ -7,10 +7,9 @@
 //! copies its results into the view [`Inspection`], which [`crate::render::inspect`] writes as
 //! text, or `--json` prints as one JSON object.
 
-use std::io::Read as _;
 use std::path::Path;
 
-use fdi_io::{Format, HydroDatabase};
+use fdi_io::{Format, HydroDatabase, WarningCode};
 use fdi_radiation::survey::{self, SYMMETRY_TOLERANCE, Survey};
 
 use crate::args::{InspectArgs, ReadArgs};
@@ -21,8 +20,8 @@ use crate::render::inspect::{
 
 /// Runs `fdi inspect`.
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let db = super::read_database(&args.input, &crate::options::read_options(&args.read))?;
-    let reader = reader_format(&args.input, &args.read, &db);
+    let fdi_io::Read { database: db, reader, .. } =
+        super::read_database(&args.input, &crate::options::read_options(&args.read))?;
     // A file with only the limits ω = 0 and ω = ∞ has no samples a MatrixData could hold.
     let survey = if db.omega.is_empty() {
         Survey::without_frequencies(db.n_dofs(), &db.has_data)
@@ -37,27 +36,13 @@ pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
     }
 }
 
-/// The reader that read `path`: the `--format` given, else what detection picks (as
-/// [`fdi_io::read`] does), else the format the database records.
-pub(crate) fn reader_format(path: &Path, args: &ReadArgs, db: &HydroDatabase) -> Format {
-    if let Some(f) = args.format.and_then(|f| f.0) {
-        return f;
-    }
-    let mut head = Vec::new();
-    let detected = std::fs::File::open(path)
-        .and_then(|f| f.take(4096).read_to_end(&mut head))
-        .ok()
-        .and_then(|_| fdi_io::detect(path, &head).ok());
-    detected.unwrap_or(db.source.format)
-}
-
-/// Where ρ came from, in words: the reader's `rho_source` metadata, else the option for
-/// WAMIT (whose files are nondimensional), else the file.
+/// Where ρ came from, in words: the reader's [`fdi_io::Source::rho_source`], else the option
+/// for WAMIT (whose files are nondimensional), else the file.
 pub(crate) fn rho_source(db: &HydroDatabase, reader: Format, args: &ReadArgs) -> String {
-    if let Some((_, s)) = db.source.metadata.iter().find(|(k, _)| k == "rho_source") {
-        return s.clone();
+    if let Some(s) = &db.source.rho_source {
+        return s.to_string();
     }
-    if db.warnings.iter().any(|w| w.code == "missing-rho") {
+    if db.warnings.iter().any(|w| w.code == WarningCode::MissingRho) {
         return "not in the file; the code's default".to_string();
     }
     match reader {
@@ -134,9 +119,9 @@ fn view(
             format: db.source.format.name(),
             metadata: db
                 .source
-                .metadata
-                .iter()
-                .map(|(k, v)| (k.clone(), serde_json::Value::String(v.clone())))
+                .metadata_with_rho_source()
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), serde_json::Value::String(v.to_string())))
                 .collect(),
         },
         bodies: db.bodies.clone(),
@@ -162,7 +147,11 @@ fn view(
         warnings: db
             .warnings
             .iter()
-            .map(|w| WarningOut { line: w.line, code: w.code.clone(), message: w.message.clone() })
+            .map(|w| WarningOut {
+                line: w.line,
+                code: w.code.to_string(),
+                message: w.message.clone(),
+            })
             .collect(),
     }
 }

@@ -24,12 +24,12 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Reads a hydrodynamic database with `options`; a missing file is a usage error (exit 2), a
+/// Reads a hydrodynamic database with `options`, with the reader that ran; a missing file is a usage error (exit 2), a
 /// file that cannot be read or parsed a data error (exit 1).
 pub(crate) fn read_database(
     path: &Path,
     options: &fdi_io::ReadOptions,
-) -> anyhow::Result<fdi_io::HydroDatabase> {
+) -> anyhow::Result<fdi_io::Read> {
     if !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
@@ -43,6 +43,9 @@ pub(crate) fn read_database(
 }
 
 /// Adds the path to an error from writing an output file.
-pub(crate) fn wrote(path: &Path, r: Result<(), fdi_io::ReadError>) -> anyhow::Result<()> {
+pub(crate) fn wrote<E>(path: &Path, r: Result<(), E>) -> anyhow::Result<()>
+where
+    E: std::error::Error + Send + Sync + 'static,
+{
     r.with_context(|| format!("writing {}", path.display()))
 }

@@ -4,6 +4,7 @@
 #![allow(clippy::float_cmp)]
 
 use super::*;
+use crate::WarningCode;
 use crate::testutil::sample;
 
 fn err(text: &str) -> String {
@@ -16,7 +17,7 @@ const MINIMAL: &str = r#"{"schema": "fdi-hydro-db", "schema_version": 1, "omega"
 #[test]
 fn round_trip_is_exact() {
     for db in [sample(1, 0, 4), sample(2, 1, 3)] {
-        let json = to_json(&db);
+        let json = to_json(&db).unwrap();
         assert_eq!(parse(&json).unwrap(), db);
     }
     let mut db = sample(1, 0, 2);
@@ -24,7 +25,7 @@ fn round_trip_is_exact() {
     db.depth = Some(35.5);
     db.added_mass.set(2, 4, 1, 1.0 / 3.0);
     db.damping.set(0, 0, 0, -7.25e-310);
-    assert_eq!(parse(&to_json(&db)).unwrap(), db);
+    assert_eq!(parse(&to_json(&db).unwrap()).unwrap(), db);
 }
 
 #[test]
@@ -32,7 +33,7 @@ fn layout_keeps_leaf_arrays_on_one_line() {
     let mut db = sample(1, 0, 2);
     db.source.metadata.truncate(1);
     db.warnings.clear();
-    let json = to_json(&db);
+    let json = to_json(&db).unwrap();
     let head: Vec<&str> = json.lines().take(12).collect();
     assert_eq!(
         head,
@@ -67,7 +68,7 @@ fn metadata_keeps_its_order() {
     let mut db = sample(1, 0, 1);
     db.source.metadata =
         vec![("z".into(), "1".into()), ("a".into(), "2".into()), ("m".into(), "3".into())];
-    let back = parse(&to_json(&db)).unwrap();
+    let back = parse(&to_json(&db).unwrap()).unwrap();
     assert_eq!(back.source.metadata, db.source.metadata);
 }
 
@@ -84,13 +85,51 @@ fn minimal_file_gets_documented_defaults() {
     assert_eq!(db.dof_labels, ["Surge"]);
     assert_eq!(db.bodies, ["Body 1"]);
     assert_eq!(db.source.format, Format::Json);
+    assert_eq!(db.source.rho_source, Some(RhoSource::JsonDefault));
     assert_eq!(
         db.source.metadata,
+        [("g_source".to_string(), "default (absent from the JSON)".to_string())]
+    );
+    assert_eq!(
+        db.source.metadata_with_rho_source(),
         [
-            ("rho_source".to_string(), "default (absent from the JSON)".to_string()),
-            ("g_source".to_string(), "default (absent from the JSON)".to_string())
+            ("rho_source", "default (absent from the JSON)"),
+            ("g_source", "default (absent from the JSON)")
         ]
     );
+}
+
+#[test]
+fn rho_source_and_warning_codes_are_written_where_they_were() {
+    // The JSON of a Nemoh database written before `rho_source` was typed: read and written
+    // again byte for byte, the entry typed in memory.
+    let mut db = sample(1, 0, 2);
+    db.source.metadata = vec![
+        ("abscissa".into(), "w (rad/s) [rad/s]".into()),
+        ("rho_source".into(), "Nemoh.cal".into()),
+        ("g_source".into(), "Nemoh.cal".into()),
+        ("cal_file".into(), "Nemoh.cal".into()),
+    ];
+    db.warnings.push(Warning {
+        line: None,
+        code: WarningCode::Other("from-another-tool".into()),
+        message: "kept".into(),
+    });
+    let old = to_json(&db).unwrap();
+    let back = parse(&old).unwrap();
+    assert_eq!(back.source.rho_source, Some(RhoSource::NemohCal));
+    assert!(back.source.metadata.iter().all(|(k, _)| k != "rho_source"));
+    assert_eq!(back.warnings[0].code, WarningCode::DuplicateRow);
+    assert_eq!(back.warnings[1].code, WarningCode::Other("from-another-tool".into()));
+    assert_eq!(to_json(&back).unwrap(), old);
+    assert!(old.contains("\"code\": \"duplicate-row\""), "{old}");
+    // A CSV without `# rho` but with `# g`: the entry alone, then a conversion.
+    let mut db = sample(1, 0, 1);
+    db.source.rho_source = Some(RhoSource::CsvOption);
+    db.source.metadata = vec![("conversion".into(), "z_up_to_z_down".into())];
+    let keys: Vec<&str> = db.source.metadata_with_rho_source().iter().map(|e| e.0).collect();
+    assert_eq!(keys, ["rho_source", "conversion"]);
+    assert_eq!(parse(&to_json(&db).unwrap()).unwrap(), db);
 }
 
 #[test]
