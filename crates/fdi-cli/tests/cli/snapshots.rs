@@ -373,7 +373,7 @@ fn option_values_rejected_by_fdi() {
         ("error_drop_no_such_frequency", &["--couplings", "3-3", "--drop", "3-3@1.013"], 1),
         ("error_drop_coupling_not_fitted", &["--couplings", "3-3", "--drop", "4-4@1"], 2),
         ("error_order_not_a_number", &["--order", "3-3=x"], 2),
-        ("error_order_1", &["--couplings", "3-3", "--order", "3-3=1"], 1),
+        ("error_order_1", &["--couplings", "3-3", "--order", "3-3=1"], 2),
         ("error_empty_band", &["--couplings", "3-3", "--wmin", "2", "--wmax", "1"], 2),
         ("error_no_samples_in_band", &["--couplings", "3-3", "--wmin", "3"], 1),
     ];

@@ -19,24 +19,25 @@ pub(super) fn view(
         .couplings
         .iter()
         .filter_map(|d| {
-            let m = identification.matrix.model(d.i, d.k)?;
+            // The verdicts as the model file records them; the curves from the diagnostics.
+            let m = model.couplings.iter().find(|c| (c.i, c.k) == (d.i + 1, d.k + 1))?;
             let rec = &d.reconstruction;
             Some(CouplingReport {
-                i: d.i + 1,
-                k: d.k + 1,
+                i: m.i,
+                k: m.k,
                 order: m.order,
-                method: m.fit_report.method.name().to_string(),
-                a_inf: m.a_inf,
-                a_inf_estimated: m.a_inf_estimated,
+                method: m.method.clone(),
+                a_inf: m.ainf,
+                a_inf_estimated: m.ainf_estimated,
                 r2_a: m.r2_a,
                 r2_b: m.r2_b,
                 stable: m.stable,
-                passive: m.passivity.as_ref().map(|p| p.passive),
+                passive: m.passive,
                 negative_bands: m
-                    .passivity
-                    .as_ref()
-                    .map(|p| p.negative_bands.clone())
-                    .unwrap_or_default(),
+                    .negative_bands
+                    .iter()
+                    .map(|&(lo, hi)| (lo, hi.unwrap_or(f64::INFINITY)))
+                    .collect(),
                 k_data: d.kernel_data.iter().map(|k| (k.re, k.im)).collect(),
                 added_mass: d.added_mass.clone(),
                 damping: d.damping.clone(),
@@ -59,7 +60,7 @@ pub(super) fn view(
                 k_t_data: d.impulse.from_data.clone(),
                 k_t_model: d.impulse.from_model.clone(),
                 k_t_rel_diff: d.impulse.normalized_difference,
-                poles: m.poles.iter().map(|p| (p.re, p.im)).collect(),
+                poles: m.poles.iter().map(|p| (p[0], p[1])).collect(),
             })
         })
         .collect();
