@@ -53,7 +53,7 @@ pub fn is_netcdf(bytes: &[u8]) -> bool {
 /// # Errors
 /// As [`parse`], with the path attached, or [`ReadErrorKind::Io`] when the file cannot be read.
 pub fn read(path: &Path) -> Result<HydroDatabase, ReadError> {
-    crate::read::attach_path(path, parse(&crate::text::read_bytes(path)?))
+    crate::text::attach_path(path, parse(&crate::text::read_bytes(path)?))
 }
 
 /// Parses the bytes of a Capytaine NetCDF file (NetCDF-3 or NetCDF-4) into a database.

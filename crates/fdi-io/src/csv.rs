@@ -56,7 +56,7 @@ impl Default for CsvOptions {
 /// # Errors
 /// As [`parse`], with the path attached.
 pub fn read(path: &Path, options: &CsvOptions) -> Result<HydroDatabase, ReadError> {
-    crate::read::attach_path(path, parse(&text::read_text(path)?, options))
+    crate::text::attach_path(path, parse(&text::read_text(path)?, options))
 }
 
 /// Parses CSV text in fdi's layout.

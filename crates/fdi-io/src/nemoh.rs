@@ -92,7 +92,7 @@ pub fn read(path: &Path, options: &NemohOptions) -> Result<HydroDatabase, ReadEr
         None => None,
     };
     let irf = irf.as_ref().map(|(p, t)| (p.clone(), t.as_str()));
-    let mut db = crate::read::attach_path(path, build(&text, irf, cal, options))?;
+    let mut db = crate::text::attach_path(path, build(&text, irf, cal, options))?;
     if let Some(p) = cal_path {
         db.source.metadata.push(("cal_file".into(), p.display().to_string()));
     }

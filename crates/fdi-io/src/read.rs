@@ -117,18 +117,6 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
     Ok(Read { database: db, reader: format })
 }
 
-/// What the `read` of every format does around its parser: the errors of `parsed` attributed
-/// to `path` (unless they name another file), and `path` recorded as the database's
-/// [`Source::path`](crate::Source::path).
-pub(crate) fn attach_path(
-    path: &Path,
-    parsed: Result<HydroDatabase, ReadError>,
-) -> Result<HydroDatabase, ReadError> {
-    let mut db = parsed.map_err(|e| e.with_path(path))?;
-    db.source.path = Some(path.display().to_string());
-    Ok(db)
-}
-
 /// The first bytes of `path`.
 fn head(path: &Path) -> Result<Vec<u8>, ReadError> {
     let file = std::fs::File::open(path).map_err(|e| ReadError::io(path, &e))?;

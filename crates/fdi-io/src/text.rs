@@ -158,6 +158,18 @@ pub(crate) fn show(value: f64) -> String {
     format!("{value}")
 }
 
+/// What the `read` of every format does around its parser: the errors of `parsed` attributed
+/// to `path` (unless they name another file), and `path` recorded as the database's
+/// [`Source::path`](crate::Source::path).
+pub(crate) fn attach_path(
+    path: &Path,
+    parsed: Result<crate::HydroDatabase, ReadError>,
+) -> Result<crate::HydroDatabase, ReadError> {
+    let mut db = parsed.map_err(|e| e.with_path(path))?;
+    db.source.path = Some(path.display().to_string());
+    Ok(db)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -60,7 +60,7 @@ pub struct VeresOptions {
 /// # Errors
 /// As [`parse`], with the path attached.
 pub fn read(path: &Path, options: &VeresOptions) -> Result<HydroDatabase, ReadError> {
-    crate::read::attach_path(path, parse(&text::read_text(path)?, options))
+    crate::text::attach_path(path, parse(&text::read_text(path)?, options))
 }
 
 /// Parses the text of a `.re7` file.

@@ -107,7 +107,7 @@ pub fn read(path: &Path, options: &WamitOptions) -> Result<HydroDatabase, ReadEr
         ctx.metadata.push(("cfg_file".into(), cfg_path.display().to_string()));
         ctx.apply_cfg(&cfg, options);
     }
-    crate::read::attach_path(path, parse_with(&text, ctx))
+    crate::text::attach_path(path, parse_with(&text, ctx))
 }
 
 /// Parses the text of a `.1` file with `options` only (no `.out` / `.cfg`): ULEN defaults to 1
