@@ -26,8 +26,9 @@
 
 use fdi_fit::{FitOptions, FrequencyResponse, Method, Stability};
 
+use crate::admissible::{self, Band};
 use crate::model::{
-    OrderScanEntry, OrderSelection, RefinementReport, r_squared, reconstruct_kernel,
+    Admissibility, OrderScanEntry, OrderSelection, RefinementReport, r_squared, reconstruct_kernel,
 };
 use crate::options::{NaStructure, PassivityMode, Weighting};
 use crate::passivity::{self, check_passivity};
@@ -138,6 +139,8 @@ struct Candidate {
     /// The lowest relative RMS error of the SK runs at this order (gates the second start of
     /// the next order).
     sk_error: f64,
+    /// What the admissibility rule changed.
+    admissibility: Admissibility,
 }
 
 impl Candidate {
@@ -159,6 +162,8 @@ struct Ctx<'a> {
     /// Given A∞ (WA) or `None` (NA).
     a_inf: Option<f64>,
     options: &'a RadiationOptions,
+    /// The samples' band, for the admissibility rule.
+    band: Band,
     /// What fdi-fit fits: `K(jω)` (WA) or `A(jω)` (NA), with the weights of the initial fit.
     response: FrequencyResponse,
     problem: Problem,
@@ -208,7 +213,7 @@ impl<'a> Ctx<'a> {
             .and_then(|r| r.with_weights(u))
             .map_err(fdi_fit::FitError::from)?;
         let problem = Problem::new(omega, &h, s_a, s_b, a_inf.is_none(), max_order);
-        Ok(Ctx { data, a_inf, options, response, problem })
+        Ok(Ctx { data, a_inf, options, band: Band::new(omega), response, problem })
     }
 
     fn n_params(&self, n: usize) -> usize {
@@ -279,8 +284,11 @@ impl<'a> Ctx<'a> {
         let Finished { a_inf, kernel, refinement, mut report, .. } = best;
         let (kernel, a_inf, reflected, roots) = self.stabilised(kernel, a_inf, n)?;
         report.n_reflected_poles += reflected;
-        let mut c = self.candidate(n, kernel, a_inf, report, refinement, roots)?;
+        let (kernel, a_inf, roots, admissibility) = self.admissible(kernel, a_inf, roots, n)?;
+        let order = roots.len();
+        let mut c = self.candidate(order, kernel, a_inf, report, refinement, roots)?;
         c.sk_error = sk_error;
+        c.admissibility = admissibility;
         Ok(c)
     }
 
@@ -354,6 +362,89 @@ impl<'a> Ctx<'a> {
         Ok((kernel, self.a_inf.unwrap_or(a), reflected, roots))
     }
 
+    /// Makes a stable kernel admissible ([`crate::admissible`]): inadmissible poles get the
+    /// smallest admissible damping at their natural frequency and negligible modes are removed,
+    /// each time with the numerator re-estimated for the new denominator. Returns the roots of
+    /// the scaled denominator of the result.
+    fn admissible(
+        &self,
+        mut kernel: RationalFunction,
+        mut a_inf: f64,
+        mut roots: Vec<Complex64>,
+        order: usize,
+    ) -> Result<(RationalFunction, f64, Vec<Complex64>, Admissibility), RadiationError> {
+        let w0 = self.problem.w0;
+        let mut report = Admissibility::default();
+        let refit = |scaled: &[Complex64]| -> Result<(RationalFunction, f64), RadiationError> {
+            let q = Polynomial::from_roots(scaled)?;
+            let m = self
+                .problem
+                .numerator(&q)
+                .ok_or(RadiationError::Breakdown { stage: "numerator", order })?;
+            let (a, kernel) = passivity::kernel_of(&self.problem, &m);
+            Ok((kernel, self.a_inf.unwrap_or(a)))
+        };
+        let poles: Vec<Complex64> = roots.iter().map(|p| p * w0).collect();
+        if let Some(moved) = self.band.project(&poles) {
+            report.poles_moved = moved.iter().zip(&poles).filter(|(a, b)| a != b).count();
+            let scaled: Vec<Complex64> = moved.iter().map(|p| p / w0).collect();
+            (kernel, a_inf) = refit(&scaled)?;
+            roots = scaled;
+        }
+        // Minimal realisation: drop the modes that carry nothing, smallest first, while at
+        // least two poles remain (relative degree 1 with the zero at s = 0 needs two). An order
+        // the user fixed is kept.
+        let k_max =
+            kernel.freq_response(self.data.omega()).iter().map(|v| v.norm()).fold(0.0, f64::max);
+        loop {
+            if roots.len() <= 2
+                || k_max.is_nan()
+                || k_max <= 0.0
+                || self.options.fixed_order.is_some()
+            {
+                break;
+            }
+            let dq = kernel.den.derivative();
+            let peaks: Vec<f64> = roots
+                .iter()
+                .map(|&r| {
+                    let p = r * w0;
+                    let residue = kernel.num.eval_complex(p) / dq.eval_complex(p);
+                    let pair = if p.im != 0.0 { 2.0 } else { 1.0 };
+                    pair * residue.norm() / (-p.re).max(f64::MIN_POSITIVE)
+                })
+                .collect();
+            let (weakest, peak) = peaks
+                .iter()
+                .copied()
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("at least three poles");
+            if peak.is_nan() || peak >= admissible::NEGLIGIBLE_MODE * k_max {
+                break;
+            }
+            let r = roots[weakest];
+            let mut rest: Vec<Complex64> = roots.clone();
+            rest.remove(weakest);
+            if r.im != 0.0 {
+                // Its conjugate goes with it.
+                let (j, _) = rest
+                    .iter()
+                    .enumerate()
+                    .min_by(|a, b| (a.1 - r.conj()).norm().total_cmp(&(b.1 - r.conj()).norm()))
+                    .expect("a pair has a partner");
+                rest.remove(j);
+            }
+            if rest.len() < 2 {
+                break;
+            }
+            (kernel, a_inf) = refit(&rest)?;
+            roots = rest;
+            report.modes_removed += usize::from(r.im == 0.0) + 2 * usize::from(r.im != 0.0);
+        }
+        Ok((kernel, a_inf, roots, report))
+    }
+
     /// The candidate of one order, given the roots of its scaled denominator.
     fn candidate(
         &self,
@@ -373,6 +464,7 @@ impl<'a> Ctx<'a> {
         };
         let sk_error = fit_report.rms_rel_error;
         Ok(Candidate {
+            admissibility: Admissibility::default(),
             order,
             kernel,
             poles,
@@ -524,7 +616,10 @@ fn run(
         _ => None,
     };
     let omega = data.omega();
+    let mut admissibility = c.admissibility;
+    admissibility.checks = ctx.band.check_all(&c.poles);
     Ok(RadiationModel {
+        admissibility,
         order: c.order,
         kernel: c.kernel,
         poles: c.poles,

@@ -76,6 +76,7 @@
 //!   T. F. Ogilvie, "Recent progress toward the understanding and prediction of ship motions",
 //!   5th Symposium on Naval Hydrodynamics (1964).
 
+pub mod admissible;
 pub mod clean;
 mod data;
 mod error;
@@ -104,7 +105,7 @@ pub use matrix::{
     MimoPassivity, MimoStateSpace, StateBlock, identify_matrix, identify_matrix_with_progress,
 };
 pub use model::{
-    EnforcementReport, MinRealPart, OrderScanEntry, OrderSelection, PassivityReport,
+    Admissibility, EnforcementReport, MinRealPart, OrderScanEntry, OrderSelection, PassivityReport,
     RadiationModel, Reconstruction, RefinementReport, r_squared, reconstruct_kernel,
 };
 pub use options::{NaStructure, OrderRule, PassivityMode, RadiationOptions, Weighting};

@@ -40,10 +40,32 @@ pub struct RadiationModel {
     pub refinement: Option<RefinementReport>,
     /// Report of passivity enforcement, when it ran.
     pub enforcement: Option<EnforcementReport>,
+    /// What the pole admissibility rule changed, and the check of every pole
+    /// ([`crate::admissible`]).
+    pub admissibility: Admissibility,
     /// Frequency range of the data used, rad/s.
     pub omega_range: (f64, f64),
     /// Number of frequencies used.
     pub n_freqs: usize,
+}
+
+/// What the admissibility rule ([`crate::admissible`]) did to a model, and where its poles stand.
+#[derive(Debug, Clone, Default, PartialEq)]
+#[non_exhaustive]
+pub struct Admissibility {
+    /// Poles moved to the smallest admissible damping at their natural frequency.
+    pub poles_moved: usize,
+    /// States removed as negligible modes (near pole-zero cancellations).
+    pub modes_removed: usize,
+    /// The check of every pole of the model.
+    pub checks: Vec<crate::admissible::PoleCheck>,
+}
+
+impl Admissibility {
+    /// Whether every pole is admissible.
+    pub fn admissible(&self) -> bool {
+        self.checks.iter().all(crate::admissible::PoleCheck::admissible)
+    }
 }
 
 /// How [`RadiationModel::order`] was chosen.

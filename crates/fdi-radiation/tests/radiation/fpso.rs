@@ -90,6 +90,15 @@ fn fpso_matches_or_beats_the_original_toolbox() {
         let a_inf = (method == "WA").then_some(a_ref);
         let order_and = c["order_and"].as_u64().unwrap() as usize;
         let (oa, ob, ostable) = original_at(c, order_and).unwrap();
+        // The original's model at its order may have poles the samples cannot support (the
+        // admissibility rule of fdi_radiation::admissible); fdi does not match those.
+        let band = fdi_radiation::admissible::Band::new(&omega);
+        let poles: Vec<fdi_radiation::Complex64> = f64s(&c["model_and"]["poles_re"])
+            .into_iter()
+            .zip(f64s(&c["model_and"]["poles_im"]))
+            .map(|(re, im)| fdi_radiation::Complex64::new(re, im))
+            .collect();
+        let oadmissible = band.check_all(&poles).iter().all(|p| p.admissible());
 
         // (1) Our automatic order with the toolbox's rule, against the original at that order.
         let auto = run(&data, a_inf, &either);
@@ -116,7 +125,7 @@ fn fpso_matches_or_beats_the_original_toolbox() {
                 ));
             }
         }
-        if ostable {
+        if ostable && oadmissible {
             worst_fixed = worst_fixed.min(ours_fixed - oa.min(ob));
             if ours_fixed < oa.min(ob) {
                 failures.push(format!(
@@ -134,7 +143,11 @@ fn fpso_matches_or_beats_the_original_toolbox() {
             order_and,
             oa,
             ob,
-            if ostable { "Y" } else { "N" },
+            match (ostable, oadmissible) {
+                (false, _) => "N",
+                (true, false) => "Y†",
+                (true, true) => "Y",
+            },
             auto.order,
             auto.r2_a,
             auto.r2_b,
@@ -150,6 +163,7 @@ fn fpso_matches_or_beats_the_original_toolbox() {
         );
     }
     println!("(* = the original model at that order is unstable; not compared)");
+    println!("(† = the original model has an inadmissible pole; not compared at its order)");
     println!(
         "worst margin over the original: auto order {worst_auto:+.4}, original's order {worst_fixed:+.4}"
     );
