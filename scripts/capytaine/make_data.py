@@ -3,7 +3,7 @@
 
 Usage (from the repository root or anywhere):
 
-    /work/venv/bin/python scripts/capytaine/make_data.py [--only demo|fixtures] [--plot DIR]
+    /work/venv/bin/python scripts/capytaine/make_data.py [--only demo|fixtures|dirty] [--plot DIR]
 
 Outputs (see scripts/capytaine/README.md for what each file is):
 
@@ -18,6 +18,11 @@ Outputs (see scripts/capytaine/README.md for what each file is):
     crates/fdi-io/tests/data/capytaine/nolid_barge.nc  80 x 20 x 5 m barge without lid (irregular freqs)
     crates/fdi-io/tests/data/capytaine/wec_array.nc    three floating cylinders (WEC array), 18 DOFs,
                                                        36 freqs, no omega = 0 / inf (A_inf estimated)
+    tests/data/dirty/nolid_cylinder.nc, lid_cylinder.nc  cylinder without / with lid (irregular freqs)
+    tests/data/dirty/two_body_wec.nc                   float + spar, 12 DOFs, no omega = inf, gap resonances
+    tests/data/dirty/axisymmetric_float.nc             yaw and symmetry-forbidden couplings = noise
+    tests/data/dirty/coarse_gap.nc                     demo hull, 14 freqs with a gap 0.5 -> 1.2 rad/s
+(`--only dirty`: run with OMP_NUM_THREADS=1; tests/data/dirty/README.md has the measured quirks)
 
 Every file is written with Capytaine's own `cpt.export_dataset` (or `export_to_wamit`), the
 engine being chosen through xarray's `netcdf_engine_order` option exactly as xarray would choose
@@ -52,6 +57,7 @@ from capytaine.io.wamit import export_to_wamit  # noqa: E402
 REPO = Path(__file__).resolve().parents[2]
 DEMO_DIR = REPO / "crates" / "fdi-cli" / "demo"
 FIXTURE_DIR = REPO / "crates" / "fdi-io" / "tests" / "data" / "capytaine"
+DIRTY_DIR = REPO / "tests" / "data" / "dirty"
 
 RHO = 1025.0  # kg/m^3
 G = 9.81  # m/s^2
@@ -307,6 +313,311 @@ def wec_cylinder(name, xy, radius=2.0, draft=3.0):
 
 
 # --------------------------------------------------------------------------------------------
+# Dirty data (tests/data/dirty/): real solver output with irregular frequencies, gap
+# resonances, negative damping, symmetry noise, a coarse grid with a gap
+# --------------------------------------------------------------------------------------------
+
+# Vertical circular cylinder for the lid / no-lid pair.
+IRR_R, IRR_T = 8.0, 5.0  # m, radius and draft
+IRR_RES = (6, 40, 5)  # panels along the bottom radius, around, along the immersed side
+IRR_OMEGAS = np.round(np.arange(0.10, 2.70 + 1e-9, 0.02), 10)  # 131 frequencies
+# Two-body WEC: a ring float around a spar with a heave plate (RM3-like, coarse mesh).
+WEC_N = 32  # wedges around the axis
+WEC_OMEGAS = np.round(np.arange(0.04, 2.0, 0.016), 10)  # 123 frequencies, no omega = 0 / inf
+# Axisymmetric float on an ordinary (non-symmetric) mesh, lid from generate_lid.
+AXI_R, AXI_T = 3.0, 2.5
+AXI_OMEGAS = np.round(np.arange(0.10, 3.00 + 1e-9, 0.05), 10)  # 59 frequencies
+# Demo hull on a coarse grid with a gap between 0.5 and 1.2 rad/s.
+GAP_OMEGAS = np.round(np.concatenate([np.arange(0.1, 0.5 + 1e-9, 0.1),
+                                      np.arange(1.2, 2.5 + 1e-9, 0.15)]), 10)
+
+
+def axisymmetric_mesh(profile, n, name):
+    """RotationSymmetricMesh (n wedges about z) of the meridian polyline `profile`.
+
+    profile = [((r, z), n_panels_to_next_point), ..., ((r, z), 0)]; the wedge is one panel wide
+    (angle 2 pi / n). Traverse the profile so that the outside of the body is on the right
+    (e.g. top to bottom on the outer wall) for outward normals; lids are reoriented by Capytaine.
+    """
+    pts = [np.asarray(profile[0][0], dtype=float)]
+    for ((a, k), (b, _)) in zip(profile[:-1], profile[1:]):
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        pts.extend(a + (b - a) * t for t in np.linspace(0.0, 1.0, k + 1)[1:])
+    p = np.array(pts)
+    th = 2.0 * np.pi / n
+    v0 = np.column_stack([p[:, 0], np.zeros(len(p)), p[:, 1]])
+    v1 = np.column_stack([p[:, 0] * np.cos(th), p[:, 0] * np.sin(th), p[:, 1]])
+    m = len(p)
+    faces = np.array([(i, i + 1, m + i + 1, m + i) for i in range(m - 1)])
+    wedge = cpt.Mesh(vertices=np.concatenate([v0, v1]), faces=faces, name=f"wedge_of_{name}")
+    return cpt.RotationSymmetricMesh(wedge, n=n, name=name)
+
+
+def symmetric_rigid_body(mesh, lid_mesh, *, name, rotation_center, center_of_mass):
+    volume = cpt.FloatingBody(mesh=mesh.merged()).volume
+    return cpt.FloatingBody(mesh=mesh, lid_mesh=lid_mesh,
+                            dofs=cpt.rigid_body_dofs(rotation_center=rotation_center),
+                            center_of_mass=center_of_mass, mass=RHO * volume, name=name)
+
+
+def cylinder_irregular_frequencies(radius, draft, omega_max):
+    """Irregular frequencies of a truncated vertical cylinder without lid: eigenfrequencies of
+    the interior Dirichlet problem, omega^2 = g k coth(k T), k = j_mn / R (J_m(j_mn) = 0).
+    Only m = 0 (heave) and m = 1 (surge, sway, roll, pitch) are excited by rigid-body motions."""
+    from scipy.special import jn_zeros
+    out = []
+    for m in (0, 1):
+        for n_, j in enumerate(jn_zeros(m, 4), start=1):
+            k = j / radius
+            w = np.sqrt(G * k / np.tanh(k * draft))
+            if w <= omega_max:
+                out.append((m, n_, float(w)))
+    return sorted(out, key=lambda x: x[2])
+
+
+def diag_table(ds, label):
+    """Per-diagonal summary: A range, B range, where B peaks, A(inf) if present."""
+    omega, _ = omega_axis(ds)
+    fin = np.isfinite(omega) & (omega > 0)
+    for d in [str(x) for x in ds["radiating_dof"].values]:
+        a = coupling(ds, "added_mass", d, d)
+        b = coupling(ds, "radiation_damping", d, d)
+        ainf = f" A(inf) {a[~np.isfinite(omega)][0]: .4e}" if (~np.isfinite(omega)).any() else ""
+        print(f"[{label}] {d:>14}: A {a[fin].min(): .4e}..{a[fin].max(): .4e}{ainf}; B "
+              f"{b[fin].min(): .4e}..{b[fin].max(): .4e}, B peak at omega = "
+              f"{omega[fin][np.argmax(b[fin])]:.3f}")
+
+
+def negative_damping_bands(ds, label):
+    """Contiguous runs of negative diagonal damping: omega range, samples, min vs max B."""
+    omega, _ = omega_axis(ds)
+    fin = np.isfinite(omega) & (omega > 0)
+    w = omega[fin]
+    found = False
+    for d in [str(x) for x in ds["radiating_dof"].values]:
+        b = coupling(ds, "radiation_damping", d, d)[fin]
+        scale = np.abs(b).max()
+        if scale == 0.0 or b.min() >= -1e-9 * scale:
+            continue
+        neg = b < -1e-9 * scale
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], neg.astype(int), [0]])))
+        for s, e in zip(edges[::2], edges[1::2]):
+            found = True
+            print(f"[{label}] B {d} < 0 at omega {w[s]:.3f}..{w[e - 1]:.3f} ({e - s} samples), "
+                  f"min {b[s:e].min():.3e} = {b[s:e].min() / b.max():.3g} x max B {b.max():.3e}")
+    if not found:
+        print(f"[{label}] no negative diagonal damping")
+
+
+def zero_couplings(ds, label, rel=1e-6):
+    """Classify the couplings i-k by max over omega of |A_ik| and |B_ik| relative to
+    sqrt(D_i D_k), D_i = max(max |X_ii|, 1e-6 x largest diagonal) (the floor keeps couplings of a
+    noise diagonal such as yaw from looking large next to it): zero below `rel`."""
+    omega, dim = omega_axis(ds)
+    fin = np.isfinite(omega)
+    dofs = [str(x) for x in ds["radiating_dof"].values]
+    rels = []
+    for var in ("added_mass", "radiation_damping"):
+        x = np.abs(np.asarray(ds[var].transpose(dim, "influenced_dof", "radiating_dof").values)[fin])
+        mx = x.max(axis=0)
+        d = np.maximum(np.diag(mx), 1e-6 * np.diag(mx).max())
+        rels.append(mx / np.sqrt(np.outer(d, d)))
+    r = np.maximum(*rels)
+    zero = [(dofs[i], dofs[k]) for i in range(len(dofs)) for k in range(len(dofs)) if r[i, k] < rel]
+    zero_diag = [dofs[i] for i in range(len(dofs)) if r[i, i] < rel]
+    print(f"[{label}] {len(zero)} of {len(dofs) ** 2} couplings numerically zero (< {rel:g}); "
+          f"zero diagonals: {zero_diag}")
+    nz = sorted(((r[i, k], dofs[i], dofs[k]) for i in range(len(dofs)) for k in range(len(dofs))
+                 if i != k and r[i, k] >= rel), reverse=True)
+    print(f"[{label}] nonzero off-diagonal couplings (relative size): "
+          + ", ".join(f"{a}-{b} {v:.2g}" for v, a, b in nz))
+    return zero
+
+
+def irregular_report(ds_nolid, ds_lid, bands, label, half_width=0.1, tol=0.05):
+    """Nolid vs lid, per diagonal, in windows of +-half_width around the theoretical irregular
+    frequencies: samples deviating by more than tol (relative to the lid value), largest ratio."""
+    omega, _ = omega_axis(ds_lid)
+    fin = np.isfinite(omega) & (omega > 0)
+    w = omega[fin]
+    for m, n_, wmn in bands:
+        win = np.abs(w - wmn) <= half_width
+        print(f"[{label}] irregular frequency (m={m}, n={n_}) theory {wmn:.3f} rad/s; window "
+              f"{w[win].min():.2f}..{w[win].max():.2f}")
+        for d in DOF_NAMES[:5]:
+            for var, sym in (("radiation_damping", "B"), ("added_mass", "A")):
+                x0 = coupling(ds_nolid, var, d, d)[fin][win]
+                x1 = coupling(ds_lid, var, d, d)[fin][win]
+                scale = np.abs(coupling(ds_lid, var, d, d)[fin]).max()
+                dev = np.abs(x0 - x1)
+                bad = (dev > tol * np.abs(x1)) & (dev > 1e-3 * scale)
+                if not bad.any():
+                    continue
+                j = np.argmax(dev)
+                print(f"[{label}]   {sym}{d[:2]}: {bad.sum()} samples off by > {tol:.0%} "
+                      f"({w[win][bad].min():.2f}..{w[win][bad].max():.2f}); worst at "
+                      f"{w[win][j]:.2f}: nolid {x0[j]:.4e} vs lid {x1[j]:.4e} "
+                      f"(ratio {x0[j] / x1[j]:.3g}, |diff| {dev[j] / scale:.3g} x max|lid|)")
+    # Outside all windows
+    outside = np.ones_like(w, dtype=bool)
+    for _, _, wmn in bands:
+        outside &= np.abs(w - wmn) > half_width
+    for d in DOF_NAMES[:5]:
+        for var, sym in (("radiation_damping", "B"), ("added_mass", "A")):
+            x0 = coupling(ds_nolid, var, d, d)[fin][outside]
+            x1 = coupling(ds_lid, var, d, d)[fin][outside]
+            scale = np.abs(coupling(ds_lid, var, d, d)[fin]).max()
+            print(f"[{label}]   outside the windows {sym}{d[:2]}: max |nolid - lid| = "
+                  f"{np.abs(x0 - x1).max() / scale:.3g} x max|lid|")
+
+
+def make_dirty(plot_dir: Path | None) -> None:
+    DIRTY_DIR.mkdir(parents=True, exist_ok=True)
+    timings = {}
+
+    # 1. Vertical cylinder R = 8 m, T = 5 m without and with lid: irregular frequencies.
+    t0 = time.perf_counter()
+    hull = cpt.mesh_vertical_cylinder(length=2.0 * IRR_T, radius=IRR_R, center=(0.0, 0.0, 0.0),
+                                      resolution=(IRR_RES[0], IRR_RES[1], 2 * IRR_RES[2]),
+                                      axial_symmetry=True, name="cylinder").immersed_part()
+    # Capytaine's generate_lid() works on the wedge of a RotationSymmetricMesh and finds no
+    # closed waterline there; the lid is the equivalent axisymmetric disk at z = 0.
+    lid = cpt.mesh_disk(radius=IRR_R, center=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0),
+                        resolution=(IRR_RES[0], IRR_RES[1]), axial_symmetry=True,
+                        name="cylinder_lid")
+    coords = {"omega": np.concatenate([IRR_OMEGAS, [np.inf]]), "water_depth": [np.inf],
+              "rho": [RHO], "g": [G]}
+    cyl = {}
+    for with_lid in (False, True):
+        body = symmetric_rigid_body(hull, lid if with_lid else None, name="cylinder",
+                                    rotation_center=(0.0, 0.0, 0.0),
+                                    center_of_mass=(0.0, 0.0, -2.0))
+        tag = "lid_cylinder" if with_lid else "nolid_cylinder"
+        print(f"[{tag}] max panel radius {hull.merged().faces_radiuses.max():.3f} m; Capytaine's "
+              f"first irregular frequency estimate {body.first_irregular_frequency_estimate(g=G):.3f}"
+              " rad/s")
+        cyl[with_lid] = solve(body, coords, tag)
+        write_netcdf(cyl[with_lid], DIRTY_DIR / f"{tag}.nc", "nc3")
+    bands = cylinder_irregular_frequencies(IRR_R, IRR_T, IRR_OMEGAS.max())
+    irregular_report(cyl[False], cyl[True], bands, "nolid_cylinder")
+    negative_damping_bands(cyl[False], "nolid_cylinder")
+    negative_damping_bands(cyl[True], "lid_cylinder")
+    for with_lid, tag in ((False, "nolid_cylinder"), (True, "lid_cylinder")):
+        diag_table(cyl[with_lid], tag)
+    timings["cylinders"] = time.perf_counter() - t0
+
+    # 2. Two-body WEC: ring float (outer R 10 m, inner R 5 m, draft 2 m) around a spar
+    #    (column R 3 m down to z = -29 m, heave plate R 12 m, z = -29..-30 m), coaxial,
+    #    2 m annular gap of open free surface between them; lids on both bodies.
+    t0 = time.perf_counter()
+    n = WEC_N
+    float_hull = axisymmetric_mesh([((10.0, 0.0), 2), ((10.0, -2.0), 5), ((5.0, -2.0), 2),
+                                    ((5.0, 0.0), 0)], n, "float")
+    float_lid = axisymmetric_mesh([((10.0, 0.0), 5), ((5.0, 0.0), 0)], n, "float_lid")
+    spar_hull = axisymmetric_mesh([((3.0, 0.0), 4), ((3.0, -4.0), 6), ((3.0, -29.0), 4),
+                                   ((12.0, -29.0), 1), ((12.0, -30.0), 5), ((0.0, -30.0), 0)],
+                                  n, "spar")
+    spar_lid = axisymmetric_mesh([((3.0, 0.0), 3), ((0.0, 0.0), 0)], n, "spar_lid")
+    wec = cpt.Multibody([
+        symmetric_rigid_body(float_hull, float_lid, name="float",
+                             rotation_center=(0.0, 0.0, -1.0), center_of_mass=(0.0, 0.0, -1.0)),
+        symmetric_rigid_body(spar_hull, spar_lid, name="spar",
+                             rotation_center=(0.0, 0.0, -20.0), center_of_mass=(0.0, 0.0, -20.0)),
+    ], name="two_body_wec")
+    for m in (float_hull, spar_hull):
+        print(f"[two_body_wec] {m.name}: {m.nb_faces} panels, max radius "
+              f"{m.merged().faces_radiuses.max():.3f} m")
+    ds_wec = solve(wec, {"omega": WEC_OMEGAS, "water_depth": [np.inf], "rho": [RHO], "g": [G]},
+                   "two_body_wec")
+    write_netcdf(ds_wec, DIRTY_DIR / "two_body_wec.nc", "nc3")
+    diag_table(ds_wec, "two_body_wec")
+    negative_damping_bands(ds_wec, "two_body_wec")
+    zero_couplings(ds_wec, "two_body_wec")
+    timings["two_body_wec"] = time.perf_counter() - t0
+
+    # 3. Axisymmetric float on an ordinary mesh (as most users mesh it): R = 3 m, T = 2.5 m,
+    #    lid from generate_lid; yaw and the symmetry-forbidden couplings are solver noise.
+    t0 = time.perf_counter()
+    float_mesh = cpt.mesh_vertical_cylinder(length=2.0 * AXI_T, radius=AXI_R,
+                                            center=(0.0, 0.0, 0.0),
+                                            resolution=(5, 32, 8)).immersed_part()
+    axi = rigid_body(float_mesh, name="float", rotation_center=(0.0, 0.0, 0.0),
+                     center_of_mass=(0.0, 0.0, -0.5))
+    print(f"[axisymmetric_float] max panel radius {float_mesh.faces_radiuses.max():.3f} m")
+    ds_axi = solve(axi, {"omega": np.concatenate([AXI_OMEGAS, [np.inf]]),
+                         "water_depth": [np.inf], "rho": [RHO], "g": [G]}, "axisymmetric_float")
+    write_netcdf(ds_axi, DIRTY_DIR / "axisymmetric_float.nc", "nc3")
+    diag_table(ds_axi, "axisymmetric_float")
+    zero_couplings(ds_axi, "axisymmetric_float")
+    omega, _ = omega_axis(ds_axi)
+    physical = {("Surge", "Surge"), ("Sway", "Sway"), ("Heave", "Heave"), ("Roll", "Roll"),
+                ("Pitch", "Pitch"), ("Surge", "Pitch"), ("Pitch", "Surge"), ("Sway", "Roll"),
+                ("Roll", "Sway")}
+    for var, sym in (("added_mass", "A"), ("radiation_damping", "B")):
+        ref = np.abs(coupling(ds_axi, var, "Surge", "Surge")).max()
+        noise = max((np.abs(coupling(ds_axi, var, i, k)).max(), i, k)
+                    for i in DOF_NAMES for k in DOF_NAMES if (i, k) not in physical)
+        yaw = np.abs(coupling(ds_axi, var, "Yaw", "Yaw")).max()
+        print(f"[axisymmetric_float] max |{sym}66| = {yaw:.3e}; max |{sym}11| = {ref:.4e}; largest "
+              f"symmetry-forbidden |{sym}| = {noise[0]:.3e} ({noise[1]}-{noise[2]})")
+        for i, k in (("Heave", "Sway"), ("Heave", "Roll"), ("Surge", "Heave"), ("Surge", "Sway")):
+            x = np.abs(coupling(ds_axi, var, i, k)).max()
+            dii = np.abs(coupling(ds_axi, var, i, i)).max()
+            dkk = np.abs(coupling(ds_axi, var, k, k)).max()
+            print(f"[axisymmetric_float]   max |{sym} {i}-{k}| = {x:.3e} = {x / np.sqrt(dii * dkk):.2g}"
+                  f" x sqrt(max|{sym}ii| max|{sym}kk|)")
+    timings["axisymmetric_float"] = time.perf_counter() - t0
+
+    # 4. The demo hull and mesh (2508 panels) on a coarse grid with a gap 0.5 -> 1.2 rad/s.
+    t0 = time.perf_counter()
+    ds_gap = solve(demo_body(), {"omega": np.concatenate([GAP_OMEGAS, [np.inf]]),
+                                 "water_depth": [np.inf], "rho": [RHO], "g": [G]}, "coarse_gap")
+    check_physical(ds_gap, "coarse_gap")
+    write_netcdf(ds_gap, DIRTY_DIR / "coarse_gap.nc", "nc3")
+    omega, _ = omega_axis(ds_gap)
+    fin = np.isfinite(omega)
+    steps = np.diff(omega[fin])
+    print(f"[coarse_gap] omega = {omega.tolist()}; median step {np.median(steps):.3f}, largest "
+          f"gap {steps.max():.3f} = {steps.max() / np.median(steps):.2f} x median")
+    diag_table(ds_gap, "coarse_gap")
+    demo_nc = DEMO_DIR / "demo.nc"
+    if demo_nc.exists():
+        demo = xr.open_dataset(demo_nc)
+        dom = np.asarray(demo["omega"].values, dtype=float)
+        dfin = np.isfinite(dom) & (dom > 0)
+        for d in DOF_NAMES:
+            b = coupling(demo, "radiation_damping", d, d)[dfin]
+            bg = coupling(ds_gap, "radiation_damping", d, d)[fin]
+            print(f"[coarse_gap] B{d[:2]}: demo.nc peak {b.max():.4e} at omega = "
+                  f"{dom[dfin][np.argmax(b)]:.2f}; coarse_gap largest sample {bg.max():.4e} at "
+                  f"{omega[fin][np.argmax(bg)]:.2f} ({bg.max() / b.max():.3f} x the peak)")
+        diffs = []
+        for w in omega:
+            j = np.flatnonzero(dom == w)
+            if len(j):
+                for var in ("added_mass", "radiation_damping"):
+                    a = np.asarray(demo[var].isel(omega=j[0]).values)
+                    b = np.asarray(ds_gap[var].sel(omega=w).values)
+                    diffs.append(np.abs(a - b).max() / max(np.abs(a).max(), 1e-300))
+        print(f"[coarse_gap] {len(diffs) // 2} frequencies shared with demo.nc: max |coarse_gap - "
+              f"demo| / max|demo| = {max(diffs):.3g}")
+        demo.close()
+    timings["coarse_gap"] = time.perf_counter() - t0
+
+    print("[dirty] timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in timings.items()))
+    if plot_dir is not None:
+        plot_couplings(cyl[False], plot_dir / "nolid_cylinder.png", "nolid_cylinder",
+                       pairs=[("Heave", "Heave"), ("Pitch", "Pitch"), ("Surge", "Surge")])
+        plot_couplings(cyl[True], plot_dir / "lid_cylinder.png", "lid_cylinder",
+                       pairs=[("Heave", "Heave"), ("Pitch", "Pitch"), ("Surge", "Surge")])
+        plot_couplings(ds_wec, plot_dir / "two_body_wec.png", "two_body_wec",
+                       pairs=[("float__Heave", "float__Heave"), ("float__Surge", "float__Surge"),
+                              ("spar__Pitch", "spar__Pitch"), ("float__Heave", "spar__Heave")])
+        plot_couplings(ds_gap, plot_dir / "coarse_gap.png", "coarse_gap",
+                       pairs=[("Heave", "Heave"), ("Pitch", "Pitch"), ("Sway", "Sway")])
+
+
+# --------------------------------------------------------------------------------------------
 # Checks and summaries
 # --------------------------------------------------------------------------------------------
 
@@ -411,7 +722,7 @@ def plot_couplings(ds, path, label, pairs=(("Heave", "Heave"), ("Heave", "Pitch"
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", choices=["demo", "fixtures"], help="generate only this part")
+    parser.add_argument("--only", choices=["demo", "fixtures", "dirty"], help="generate only this part")
     parser.add_argument("--plot", type=Path, metavar="DIR",
                         help="also plot key couplings to PNG files in DIR (needs matplotlib)")
     args = parser.parse_args(argv)
@@ -423,6 +734,8 @@ def main(argv=None) -> int:
         make_demo(args.plot)
     if args.only in (None, "fixtures"):
         make_fixtures(args.plot)
+    if args.only in (None, "dirty"):
+        make_dirty(args.plot)
     print(f"total {time.perf_counter() - t0:.1f} s")
     return 0
 
