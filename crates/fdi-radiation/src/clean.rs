@@ -1,18 +1,58 @@
 //! Detection of wild points: samples a BEM code got wrong (irregular frequencies, ill-conditioned
 //! panels), which the toolbox's `EditAB` lets the user click away.
 //!
-//! Two tests, applied per coupling:
+//! The tests, applied per coupling by [`detect_wild_points`] in this order:
 //! - **negative damping** on a diagonal coupling (`Bᵢᵢ(ω) < 0` is impossible for a passive body);
+//! - **irregular-frequency bands** ([`bands`], in `clean/band.rs`): a run of 2 to
+//!   [`BAND_MAX_LEN`] neighbouring samples that departs together from the cubic through the
+//!   samples on both sides of it, by far more than the coupling's typical deviation (median),
+//!   by more than [`BAND_RANGE_FRACTION`] of its range at both ends of the run, and by
+//!   [`BAND_CONTRAST`] times more than the neighbours deviate once the run is left out (a band
+//!   seen in A and B at the same samples needs only [`BAND_JOINT_CONTRAST`] in each). Why: the
+//!   spike test below predicts each sample from its neighbours, and inside a band the
+//!   neighbours are bad too, so it misses bands or finds them one sample at a time by luck.
+//!   The contrast is what keeps a resolved resonance peak: its flanks curve as much as the
+//!   peak departs from the cubic through them;
 //! - **isolated spikes** ([`spikes`]): a sample that deviates from the cubic through its two
-//!   nearest neighbours on each side by far more than the coupling's typical deviation (median)
-//!   and by a noticeable fraction of the coupling's range, and whose removal clearly smooths its
-//!   neighbourhood. Removal is iterative, so short clusters of bad points are found one by one.
+//!   nearest neighbours on each side by far more than the coupling's typical deviation (median),
+//!   by a noticeable fraction of the coupling's range, by [`WILD_CONTRAST`] times more than
+//!   its neighbours do once it is left out, and whose removal clearly smooths its
+//!   neighbourhood. Removal is iterative, so short clusters of bad points are found one by one;
+//! - **Kramers–Kronig consistency** ([`kramers_kronig`], in `clean/kk.rs`), only when
+//!   [`CleanOptions::kramers_kronig`] is set: samples where A and B contradict each other, the
+//!   one predicted from the other by the Hilbert transform. It is off by default because the
+//!   piecewise-linear transform is inaccurate near a resonance sampled by only a few points
+//!   across its bandwidth, where it would flag good samples (see its documentation).
 //!
-//! `fdi inspect` reports the same spikes that `fdi fit --auto-clean` removes.
+//! Every threshold was checked against 2000 exact rational kernels of orders 2 to 8 sampled on
+//! 30 to 100 log or linear points, every pole resolved by the grid (a pair by at least three
+//! samples across its half-power bandwidth, 404 of them with a ζ = 0.05 pair), in the
+//! `clean/random.rs` loop: the band test flags nothing, nor does the Kramers–Kronig check on
+//! the 740 with ten samples or more across every bandwidth. The spike test, which flagged
+//! samples in 133 of them (6.7 %, up to 3 samples each), still flags one or two samples in 25
+//! (1.3 %), next to an end or where a pair has only three samples across its bandwidth, at 16
+//! to 42 % of the range: the cubic through four neighbours cannot follow those curves, and a
+//! single sample cannot be told from a spike by its neighbours alone. A light resonance
+//! (ζ = 0.1) with 2.5 samples or more across its bandwidth is not flagged; with 2, and the
+//! peak between samples, its top sample is taken for a spike.
 //!
-//! The number removed is capped (default 15 % of the samples), strongest first.
+//! `fdi inspect` reports the spikes that `fdi fit --auto-clean` removes (the bands and the
+//! Kramers–Kronig check are `fdi fit`'s only for now).
+//!
+//! The number removed is capped (default 15 % of the samples), strongest first within each
+//! test; a band is removed whole or not at all.
 
 use crate::RadiationData;
+
+mod band;
+mod kk;
+#[cfg(test)]
+mod random;
+
+pub use band::{
+    BAND_CONTRAST, BAND_JOINT_CONTRAST, BAND_MAX_LEN, BAND_RANGE_FRACTION, Band, bands,
+};
+pub use kk::{KK_K_FRACTION, KK_MAD_FACTOR, KkCheck, KkFlag, kramers_kronig};
 
 /// Which quantity a spike was found in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -48,6 +88,37 @@ pub enum WildReason {
         /// `|value − expected|` as a fraction of the coupling's range.
         relative: f64,
     },
+    /// A sample of an irregular-frequency band ([`bands`]); every sample of the band carries
+    /// the band's description.
+    Band {
+        /// The quantity the band departs most in.
+        quantity: Quantity,
+        /// Whether A and B both show it.
+        both: bool,
+        /// Frequency of the band's first sample, rad/s.
+        first_omega: f64,
+        /// Frequency of its last sample, rad/s.
+        last_omega: f64,
+        /// Number of samples in the band.
+        samples: usize,
+        /// The value of the band's sample furthest from the smooth curve.
+        peak_value: f64,
+        /// The smooth curve's value there.
+        peak_expected: f64,
+        /// `|peak_value − peak_expected|` as a fraction of the coupling's range.
+        relative: f64,
+    },
+    /// A and B contradict each other at this sample ([`kramers_kronig`]).
+    KramersKronig {
+        /// The quantity that disagrees with what the other implies.
+        quantity: Quantity,
+        /// Its value.
+        value: f64,
+        /// What the other quantity implies.
+        expected: f64,
+        /// The residual in the units of `K(jω)` as a fraction of `max |K(jω)|`.
+        relative: f64,
+    },
     /// Negative damping on a diagonal coupling.
     NegativeDamping {
         /// The sample's damping.
@@ -66,6 +137,50 @@ impl std::fmt::Display for WildReason {
                 quantity.symbol(),
                 100.0 * relative
             ),
+            WildReason::Band {
+                quantity,
+                both,
+                first_omega,
+                last_omega,
+                samples,
+                peak_value,
+                peak_expected,
+                relative,
+            } => {
+                write!(
+                    f,
+                    "irregular-frequency band {first_omega:.3}-{last_omega:.3} rad/s ({samples} samples{}): ",
+                    if both { ", in A and B" } else { "" }
+                )?;
+                let q = quantity.symbol();
+                let pct = 100.0 * relative;
+                // A ratio reads well only where the smooth curve is clearly away from zero and
+                // the band has the same sign.
+                let ratio = peak_value / peak_expected;
+                if ratio.is_finite() && ratio > 0.0 && peak_expected.abs() > 0.1 * peak_value.abs()
+                {
+                    write!(
+                        f,
+                        "{q} {ratio:.2}x the smooth curve ({peak_value:.4e} where it gives {peak_expected:.4e}, {pct:.0} % of the range)"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "{q} {peak_value:.4e} where the smooth curve gives {peak_expected:.4e} ({pct:.0} % of the range)"
+                    )
+                }
+            }
+            WildReason::KramersKronig { quantity, value, expected, relative } => {
+                let (q, other) = match quantity {
+                    Quantity::AddedMass => ("A", "B"),
+                    Quantity::Damping => ("B", "A"),
+                };
+                write!(
+                    f,
+                    "A and B inconsistent (Kramers-Kronig): {q} {value:.4e} where {other} implies {expected:.4e} ({:.0} % of max |K|)",
+                    100.0 * relative
+                )
+            }
             WildReason::NegativeDamping { value, max } => {
                 write!(f, "negative diagonal damping {value:.4e} (max {max:.4e})")
             }
@@ -91,12 +206,15 @@ pub struct CleanOptions {
     pub max_fraction: f64,
     /// Whether the coupling is diagonal (then negative damping is wild).
     pub diagonal: bool,
+    /// Whether to run the Kramers–Kronig check ([`kramers_kronig`]) after the other tests
+    /// (default `false`: it needs several samples across every resonance).
+    pub kramers_kronig: bool,
 }
 
 impl CleanOptions {
     /// The defaults for a diagonal (`true`) or off-diagonal coupling.
     pub fn new(diagonal: bool) -> Self {
-        CleanOptions { max_fraction: 0.15, diagonal }
+        CleanOptions { max_fraction: 0.15, diagonal, kramers_kronig: false }
     }
 }
 
@@ -122,8 +240,37 @@ pub fn detect_wild_points(data: &RadiationData, options: &CleanOptions) -> Vec<W
             });
         }
     }
-    // Spikes in A and in B, on the samples left after the negative-damping test, strongest
-    // first (deviation relative to the coupling's range), up to the cap.
+    // Irregular-frequency bands, A and B together, on the samples left: strongest first, each
+    // whole or not at all.
+    let mut found_bands = bands(
+        omega,
+        data.added_mass(),
+        data.damping(),
+        &kept.iter().map(|k| !k).collect::<Vec<_>>(),
+    );
+    found_bands.sort_by(|x, y| y.relative.total_cmp(&x.relative));
+    for band in found_bands {
+        let members: Vec<usize> = (band.first..=band.last).filter(|&j| kept[j]).collect();
+        if found.len() + members.len() > cap {
+            continue;
+        }
+        let reason = WildReason::Band {
+            quantity: band.quantity,
+            both: band.both,
+            first_omega: omega[band.first],
+            last_omega: omega[band.last],
+            samples: members.len(),
+            peak_value: band.peak_value,
+            peak_expected: band.peak_expected,
+            relative: band.relative,
+        };
+        for j in members {
+            kept[j] = false;
+            found.push(WildPoint { index: j, omega: omega[j], reason });
+        }
+    }
+    // Spikes in A and in B, on the samples left, strongest first (deviation relative to the
+    // coupling's range), up to the cap.
     let idx: Vec<usize> = (0..n).filter(|&j| kept[j]).collect();
     let w: Vec<f64> = idx.iter().map(|&j| omega[j]).collect();
     let mut spiky: Vec<(usize, WildReason, f64)> = Vec::new();
@@ -154,6 +301,32 @@ pub fn detect_wild_points(data: &RadiationData, options: &CleanOptions) -> Vec<W
             found.push(WildPoint { index: j, omega: omega[j], reason });
         }
     }
+    // Kramers–Kronig, when asked for, on the samples left (worst first).
+    if options.kramers_kronig && found.len() < cap {
+        let idx: Vec<usize> = (0..n).filter(|&j| kept[j]).collect();
+        let pick = |v: &[f64]| idx.iter().map(|&j| v[j]).collect::<Vec<f64>>();
+        if let Ok(rest) =
+            RadiationData::new(pick(omega), pick(data.added_mass()), pick(data.damping()))
+        {
+            for flag in kramers_kronig(&rest).flagged {
+                if found.len() >= cap {
+                    break;
+                }
+                let j = idx[flag.index];
+                kept[j] = false;
+                found.push(WildPoint {
+                    index: j,
+                    omega: omega[j],
+                    reason: WildReason::KramersKronig {
+                        quantity: flag.quantity,
+                        value: flag.value,
+                        expected: flag.expected,
+                        relative: flag.relative,
+                    },
+                });
+            }
+        }
+    }
     found
 }
 
@@ -171,6 +344,20 @@ pub const WILD_RANGE_FRACTION: f64 = 0.02;
 /// A candidate wild point is flagged only if leaving it out brings the largest deviation of
 /// its neighbours below this fraction of what it was (a clear improvement, not a tie).
 pub const WILD_SMOOTHING: f64 = 0.8;
+
+/// A wild point deviates by more than this many times the largest deviation of the interior
+/// samples within two places of it, once it (and any neighbour that stays above the
+/// thresholds without it, the rest of a short cluster) is left out of their stencils: the
+/// curve without it is smooth. Without this rule a smooth curve that bends within a few
+/// samples, typically next to the first sample of a linear grid where the relative spacing is
+/// coarse, gave false spikes on exact rational kernels (133 of 2000 random clean couplings).
+pub const WILD_CONTRAST: f64 = 3.0;
+
+/// Within two samples of an end (where one side of the stencil has one or two samples and the
+/// cubic leans on an end sample), a wild point must deviate by this fraction of the range
+/// rather than [`WILD_RANGE_FRACTION`]: there the smooth curves of clean exact kernels on
+/// coarse linear grids missed the cubic by up to 14 % of the range in the random loop.
+pub const WILD_END_RANGE_FRACTION: f64 = 0.15;
 
 /// A sample that stands out from its neighbours (see [`spikes`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -201,7 +388,7 @@ pub(crate) fn cubic_at(x: &[f64], y: &[f64], nodes: [usize; 4], x0: f64) -> f64 
 /// The cubic prediction of sample `j` from its four nearest samples that are not `excluded`:
 /// two on each side, or more on one side near the ends (extrapolating at the first and last
 /// sample); `None` when there are fewer than four.
-fn predict(omega: &[f64], values: &[f64], excluded: &[bool], j: usize) -> Option<f64> {
+pub(crate) fn predict(omega: &[f64], values: &[f64], excluded: &[bool], j: usize) -> Option<f64> {
     let below: Vec<usize> = (0..j).rev().filter(|&m| !excluded[m]).take(4).collect();
     let above: Vec<usize> = (j + 1..values.len()).filter(|&m| !excluded[m]).take(4).collect();
     let n_below = below.len().min(2).max(4usize.saturating_sub(above.len()));
@@ -230,7 +417,11 @@ fn predict(omega: &[f64], values: &[f64], excluded: &[bool], j: usize) -> Option
 /// neighbourhood clearly smoother: the largest deviation of the samples within two places of
 /// it falls below [`WILD_SMOOTHING`] times what it was. Of the candidates that pass, the one
 /// whose removal smooths its neighbourhood most is flagged first and left out of the stencils
-/// from then on, and the search repeats.
+/// from then on, and the search repeats. A candidate must also stand out from its
+/// neighbourhood by [`WILD_CONTRAST`] (see there): its deviation is more than that many times
+/// the largest deviation of the interior samples within two places of it once it, and the
+/// neighbours that are candidates too (the rest of a short cluster), are left out. Within two
+/// samples of an end the range threshold is [`WILD_END_RANGE_FRACTION`].
 /// An under-resolved but smooth feature fails the test (leaving a sample out widens the
 /// neighbours' stencils and makes them worse); an isolated spike passes it, and its
 /// neighbours do not (leaving one of them out keeps the spike). At most a third of the
@@ -264,8 +455,10 @@ pub fn spikes(omega: &[f64], values: &[f64]) -> Vec<Outlier> {
     sorted.sort_by(f64::total_cmp);
     let median = sorted[sorted.len() / 2];
     let threshold = (WILD_MEDIAN_FACTOR * median).max(WILD_RANGE_FRACTION * range);
+    let end_threshold = threshold.max(WILD_END_RANGE_FRACTION * range);
+    let threshold_at = |j: usize| if j < 3 || j + 3 >= n { end_threshold } else { threshold };
     let mut candidate: Vec<bool> =
-        initial.iter().map(|d| d.is_some_and(|d| d > threshold)).collect();
+        initial.iter().enumerate().map(|(j, d)| d.is_some_and(|d| d > threshold_at(j))).collect();
     // The largest deviation of the samples within two places of `j` (not `j` itself).
     let roughness = |excluded: &[bool], j: usize| {
         (j.saturating_sub(2)..(j + 3).min(n))
@@ -273,19 +466,49 @@ pub fn spikes(omega: &[f64], values: &[f64]) -> Vec<Outlier> {
             .filter_map(|m| deviation(excluded, m).map(|d| d.1))
             .fold(0.0_f64, f64::max)
     };
+    // The largest deviation of the interior samples within two places of `j` with `j` and
+    // its fellow candidates (those still above the threshold without `j`) left out.
+    let quietness = |excluded: &mut [bool], candidate: &[bool], j: usize| {
+        let near = || (j.saturating_sub(2)..(j + 3).min(n)).filter(|&m| m != j);
+        excluded[j] = true;
+        let fellows: Vec<usize> = near()
+            .filter(|&m| {
+                !excluded[m]
+                    && candidate[m]
+                    && deviation(excluded, m).is_some_and(|d| d.1 > threshold)
+            })
+            .collect();
+        for &m in &fellows {
+            excluded[m] = true;
+        }
+        let quiet = near()
+            .filter(|&m| m != 0 && m != n - 1 && !excluded[m])
+            .filter_map(|m| deviation(excluded, m).map(|d| d.1))
+            .fold(0.0_f64, f64::max);
+        for &m in &fellows {
+            excluded[m] = false;
+        }
+        excluded[j] = false;
+        quiet
+    };
     let mut found = Vec::new();
     while found.len() < n / 3 {
         // (index, expected, deviation, improvement of the neighbourhood)
         let mut best: Option<(usize, f64, f64, f64)> = None;
         for j in (0..n).filter(|&j| candidate[j]) {
-            let Some((expected, dev)) = deviation(&excluded, j).filter(|d| d.1 > threshold) else {
+            let Some((expected, dev)) = deviation(&excluded, j).filter(|d| d.1 > threshold_at(j))
+            else {
                 continue;
             };
             let before = roughness(&excluded, j);
             excluded[j] = true;
             let after = roughness(&excluded, j);
             excluded[j] = false;
-            if after < WILD_SMOOTHING * before && best.is_none_or(|b| before - after > b.3) {
+            let quiet = quietness(&mut excluded, &candidate, j);
+            if after < WILD_SMOOTHING * before
+                && dev > WILD_CONTRAST * quiet
+                && best.is_none_or(|b| before - after > b.3)
+            {
                 best = Some((j, expected, dev, before - after));
             }
         }
