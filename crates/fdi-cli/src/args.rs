@@ -93,10 +93,14 @@ pub(crate) struct FitArgs {
     /// couplings with `*@2.51` (repeatable).
     #[arg(long = "drop", value_name = "I-K@W")]
     pub(crate) drops: Vec<String>,
-    /// Detect and remove wild points (isolated spikes, negative diagonal damping), reporting each.
-    #[arg(long)]
+    /// Detect and remove wild points (irregular-frequency bands, isolated spikes, negative
+    /// diagonal damping), as by default, and list each one removed with its reason.
+    #[arg(long, conflicts_with = "no_clean")]
     pub(crate) auto_clean: bool,
-    /// Passivity handling of the diagonal couplings [default: check].
+    /// Fit every sample in range: no detection of wild points.
+    #[arg(long)]
+    pub(crate) no_clean: bool,
+    /// Passivity handling of the diagonal couplings [default: enforce].
     #[arg(long, value_parser = choice::parser::<PassivityMode>())]
     pub(crate) passivity: Option<PassivityMode>,
     /// TOML file with the same options, and per-coupling ones (command-line flags win).

@@ -20,6 +20,10 @@ pub(crate) fn usage(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(UsageError(msg.into()))
 }
 
+/// Exit code of `fdi fit` when the models were written but at least one coupling's verdict is
+/// `fail` (not 1 or 2, so that batch scripts can tell it from an error).
+pub(crate) const EXIT_FAILED_MODELS: u8 = 3;
+
 /// 2 for usage errors, 1 otherwise.
 pub(crate) fn exit_code(err: &anyhow::Error) -> u8 {
     if err.chain().any(|e| e.downcast_ref::<UsageError>().is_some()) { 2 } else { 1 }

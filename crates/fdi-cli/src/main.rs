@@ -2,7 +2,8 @@
 //! data, and generic rational fits of frequency responses.
 //!
 //! `main` parses the arguments, runs the command and maps the outcome to an exit code:
-//! 0 success, 1 the data are bad or cannot support the request, 2 the command line is wrong.
+//! 0 success, 1 the data are bad or cannot support the request, 2 the command line is wrong,
+//! 3 `fdi fit` wrote its outputs but the verdict on some coupling is `fail`.
 
 mod args;
 mod commands;
@@ -26,7 +27,7 @@ fn main() -> ExitCode {
         }
     };
     match commands::run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(err) => {
             if error::is_broken_pipe(&err) {
                 return ExitCode::SUCCESS;

@@ -24,6 +24,8 @@ pub(crate) struct Outputs {
     pub(crate) json: bool,
     /// Run on one thread.
     pub(crate) single_thread: bool,
+    /// List every removed sample with its reason under the table (`--auto-clean`).
+    pub(crate) list_removed: bool,
 }
 
 /// Everything `fdi fit` was asked to do.
@@ -55,6 +57,9 @@ pub(crate) fn fit(args: &FitArgs) -> anyhow::Result<FitSettings> {
     set(&mut config.wmin, args.wmin);
     set(&mut config.wmax, args.wmax);
     set(&mut config.passivity, args.passivity);
+    if args.no_clean {
+        config.auto_clean = Some(false);
+    }
     if args.auto_clean {
         config.auto_clean = Some(true);
     }
@@ -70,6 +75,7 @@ pub(crate) fn fit(args: &FitArgs) -> anyhow::Result<FitSettings> {
         hydrodyn: args.hydrodyn.clone(),
         json: args.json,
         single_thread: args.single_thread,
+        list_removed: args.auto_clean,
     };
     Ok(FitSettings { config, outputs })
 }

@@ -7,12 +7,13 @@
 //! is 1-based with descending coefficients (`docs/model-file.md`); the conversion to it is here
 //! and nowhere else.
 
-use fdi_radiation::pipeline::Identification;
+use fdi_radiation::pipeline::{CouplingClass, Identification};
 use fdi_radiation::{MatrixData, RadiationError};
 
 use crate::HydroDatabase;
 use crate::model::{
-    CouplingModel, CouplingStates, ModelFile, OrderScanEntry, SourceInfo, StateSpaceFile,
+    ConcernEntry, CouplingModel, CouplingStates, LeftOutEntry, ModelFile, OrderScanEntry,
+    RemovedSample, SourceInfo, StateSpaceFile,
 };
 
 #[cfg(test)]
@@ -54,8 +55,9 @@ impl ModelFile {
         let omega = &identification.omega;
         for c in &identification.matrix.couplings {
             let m = &c.model;
-            let removed =
-                identification.job(c.i, c.k).map(|j| j.samples.removed.as_slice()).unwrap_or(&[]);
+            let job = identification.job(c.i, c.k);
+            let removed = job.map(|j| j.samples.removed.as_slice()).unwrap_or(&[]);
+            let assessment = job.and_then(|j| j.assessment.as_ref());
             file.couplings.push(CouplingModel {
                 i: c.i + 1,
                 k: c.k + 1,
@@ -94,8 +96,54 @@ impl ModelFile {
                     .unwrap_or_default(),
                 rms_rel_error: Some(m.fit_report.rms_rel_error),
                 n_points: Some(m.n_freqs),
+                removed: removed
+                    .iter()
+                    .map(|r| RemovedSample { omega: omega[r.0], reason: r.1.to_string() })
+                    .collect(),
+                verdict: assessment.map(|a| a.verdict.name().to_string()),
+                concerns: assessment
+                    .map(|a| {
+                        a.concerns
+                            .iter()
+                            .map(|c| ConcernEntry {
+                                code: c.code().to_string(),
+                                severity: c.severity().name().to_string(),
+                                message: c.to_string(),
+                            })
+                            .collect()
+                    })
+                    .unwrap_or_default(),
+                impulse_error: assessment.map(|a| a.impulse_error).filter(|e| e.is_finite()),
+                min_damping_ratio: m
+                    .admissibility
+                    .checks
+                    .iter()
+                    .map(|c| c.zeta)
+                    .filter(|z| z.is_finite())
+                    .reduce(f64::min),
             });
         }
+        file.verdict = Some(identification.verdict().name().to_string());
+        file.left_out = identification
+            .left_out
+            .iter()
+            .map(|l| {
+                let (added_mass, message) = match l.class {
+                    CouplingClass::SolverNoise => (None, "solver noise".to_string()),
+                    CouplingClass::NoMemory { added_mass } => {
+                        (Some(added_mass), "no fluid memory: K = 0, zero states".to_string())
+                    }
+                    CouplingClass::NonPhysical(band) => (None, format!("not fitted: {band}")),
+                };
+                LeftOutEntry {
+                    i: l.i + 1,
+                    k: l.k + 1,
+                    class: l.class.code().to_string(),
+                    added_mass,
+                    message,
+                }
+            })
+            .collect();
         let ss = identification.matrix.to_state_space();
         let sys = &ss.system;
         let rows = |v: &[f64], r: usize, c: usize| {

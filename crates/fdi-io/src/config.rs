@@ -63,7 +63,7 @@ pub struct FitConfig {
     /// Highest frequency, rad/s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wmax: Option<f64>,
-    /// Detect and remove wild points.
+    /// Detect and remove wild points (default true).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub auto_clean: Option<bool>,
     /// Passivity handling, `check`, `select` or `enforce`.
@@ -230,7 +230,7 @@ impl FitConfig {
             options.r2_threshold = r2;
         }
         options.order_rule = self.order_rule.unwrap_or_default();
-        plan.passivity = self.passivity.unwrap_or(PassivityMode::Check);
+        plan.passivity = self.passivity.unwrap_or(PassivityMode::Enforce);
         plan.wmin = self.wmin;
         plan.wmax = self.wmax;
         for (c, &order) in &self.orders {
@@ -268,14 +268,14 @@ impl FitConfig {
                 if c.trim() == "*" { None } else { Some(parse_coupling(c.trim(), n_dofs)?) };
             plan.drops.push(DropRequest { coupling, omega, label: format!("--drop {d}") });
         }
-        plan.auto_clean = self.auto_clean == Some(true);
+        plan.auto_clean = self.auto_clean != Some(false);
         Ok(plan)
     }
 
     /// Records the wild points that cleaning removed as explicit drops and switches cleaning
     /// off, so that this configuration reproduces `identification` without the detector.
     pub fn record_cleaning(&mut self, identification: &fdi_radiation::pipeline::Identification) {
-        if self.auto_clean != Some(true) {
+        if self.auto_clean == Some(false) {
             return;
         }
         for (i, k, w) in identification.wild_points() {

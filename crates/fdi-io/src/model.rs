@@ -45,6 +45,15 @@ pub struct ModelFile {
     pub dofs: Vec<String>,
     /// One entry per fitted coupling.
     pub couplings: Vec<CouplingModel>,
+    /// The worst verdict of the couplings (`pass`, `warn`, `fail`); `None` in older files.
+    #[serde(default)]
+    pub verdict: Option<String>,
+    /// What the user was told about the run (couplings left out and why, A∞ estimated, ...).
+    #[serde(default)]
+    pub notes: Vec<String>,
+    /// Couplings with data that were not fitted, and why.
+    #[serde(default)]
+    pub left_out: Vec<LeftOutEntry>,
     /// The assembled state-space model of all couplings, when assembled.
     pub state_space: Option<StateSpaceFile>,
 }
@@ -125,6 +134,59 @@ pub struct CouplingModel {
     /// Number of frequency points the fit used.
     #[serde(default)]
     pub n_points: Option<usize>,
+    /// Every sample removed before fitting, with the reason (the frequencies of `dropped`).
+    #[serde(default)]
+    pub removed: Vec<RemovedSample>,
+    /// `pass`, `warn` or `fail` (see `fdi_radiation::pipeline::verdict`); `None` in files
+    /// written before verdicts existed.
+    #[serde(default)]
+    pub verdict: Option<String>,
+    /// The reasons for a verdict other than `pass`.
+    #[serde(default)]
+    pub concerns: Vec<ConcernEntry>,
+    /// `‖K̂(t) − K(t)‖₂/‖K(t)‖₂`, the model's impulse response against the retardation function
+    /// of the damping data.
+    #[serde(default)]
+    pub impulse_error: Option<f64>,
+    /// Smallest damping ratio of the poles.
+    #[serde(default)]
+    pub min_damping_ratio: Option<f64>,
+}
+
+/// A coupling with data that was not fitted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LeftOutEntry {
+    /// Force DOF, 1-based.
+    pub i: usize,
+    /// Motion DOF, 1-based.
+    pub k: usize,
+    /// `solver_noise`, `no_memory` (K = 0, zero states) or `non_physical` (refused).
+    pub class: String,
+    /// For `no_memory`: the constant added mass of the coupling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub added_mass: Option<f64>,
+    /// In words.
+    pub message: String,
+}
+
+/// A sample removed from a coupling's fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RemovedSample {
+    /// Its frequency, rad/s.
+    pub omega: f64,
+    /// Why, in words.
+    pub reason: String,
+}
+
+/// One reason for a verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConcernEntry {
+    /// Machine-readable name (`low_r2`, `impulse_response`, `not_passive`, ...).
+    pub code: String,
+    /// `warn` or `fail`.
+    pub severity: String,
+    /// In words.
+    pub message: String,
 }
 
 /// One order tried by the order search.
@@ -187,6 +249,9 @@ impl ModelFile {
             options,
             dofs,
             couplings: Vec::new(),
+            verdict: None,
+            notes: Vec::new(),
+            left_out: Vec::new(),
             state_space: None,
         }
     }

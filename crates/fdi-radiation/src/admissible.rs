@@ -192,6 +192,26 @@ impl Band {
     }
 }
 
+/// Poles closer than this, relative to their modulus, are merged by [`merge_close`].
+pub const MERGE_DISTANCE: f64 = 0.05;
+
+/// `poles` (conjugate pairs complete) without the ones within [`MERGE_DISTANCE`] of an
+/// earlier one, a complex pole with its conjugate; the result has exact conjugate pairs and at
+/// least two poles (else `poles` is returned as it is).
+pub fn merge_close(poles: &[Complex64]) -> Vec<Complex64> {
+    let mut kept: Vec<Complex64> = Vec::with_capacity(poles.len());
+    for &p in poles.iter().filter(|p| p.im >= 0.0) {
+        if !kept.iter().any(|q| (p - q).norm() < MERGE_DISTANCE * p.norm()) {
+            kept.push(p);
+        }
+    }
+    let out: Vec<Complex64> = kept
+        .iter()
+        .flat_map(|&p| std::iter::once(p).chain((p.im > 0.0).then(|| p.conj())))
+        .collect();
+    if out.len() >= 2 { out } else { poles.to_vec() }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,5 +262,16 @@ mod tests {
         assert_eq!(moved[2], poles[2]);
         assert!(band.check_all(&moved).iter().all(PoleCheck::admissible));
         assert!(band.project(&moved).is_none());
+    }
+
+    #[test]
+    fn close_poles_merge_and_pairs_stay_exact() {
+        let p = Complex64::new(-0.3, 0.9);
+        let q = Complex64::new(-0.31, 0.91);
+        let r = Complex64::new(-2.0, 0.0);
+        let merged = merge_close(&[p, p.conj(), q, q.conj(), r]);
+        assert_eq!(merged, vec![p, p.conj(), r]);
+        let apart = [p, p.conj(), Complex64::new(-0.3, 1.2), Complex64::new(-0.3, -1.2)];
+        assert_eq!(merge_close(&apart).len(), 4);
     }
 }

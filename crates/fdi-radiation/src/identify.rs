@@ -387,6 +387,10 @@ impl<'a> Ctx<'a> {
         let poles: Vec<Complex64> = roots.iter().map(|p| p * w0).collect();
         if let Some(moved) = self.band.project(&poles) {
             report.poles_moved = moved.iter().zip(&poles).filter(|(a, b)| a != b).count();
+            // Poles moved onto the same bound can land next to each other; a near double pole
+            // makes the modal residues huge and cancelling, so one of the two goes.
+            let moved = admissible::merge_close(&moved);
+            report.modes_removed += poles.len() - moved.len();
             let scaled: Vec<Complex64> = moved.iter().map(|p| p / w0).collect();
             (kernel, a_inf) = refit(&scaled)?;
             roots = scaled;

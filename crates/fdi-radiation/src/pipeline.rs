@@ -33,8 +33,10 @@ use crate::{
 mod diagnostics;
 #[cfg(test)]
 mod tests;
+pub mod verdict;
 
 pub use diagnostics::{CouplingDiagnostics, Diagnostics, RemovedSample, diagnostics};
+pub use verdict::{Assessment, Concern, Verdict};
 
 /// Which couplings a [`Plan`] fits.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -145,7 +147,7 @@ pub struct Plan {
     /// is [`Plan::passivity`], the off-diagonal ones are never tested (an off-diagonal kernel
     /// need not be positive real).
     pub options: RadiationOptions,
-    /// Passivity handling of the diagonal couplings (default [`PassivityMode::Check`]).
+    /// Passivity handling of the diagonal couplings (default [`PassivityMode::Enforce`]).
     pub passivity: PassivityMode,
     /// Lowest frequency used by every coupling, rad/s.
     pub wmin: Option<f64>,
@@ -169,7 +171,7 @@ impl Default for Plan {
             selection: Selection::All,
             a_inf: AInf::Auto,
             options: RadiationOptions::default(),
-            passivity: PassivityMode::Check,
+            passivity: PassivityMode::Enforce,
             wmin: None,
             wmax: None,
             orders: Vec::new(),
@@ -242,6 +244,45 @@ pub struct CouplingJob {
     pub samples: SampleSet,
     /// A fixed order, when one was asked for.
     pub fixed_order: Option<usize>,
+    /// The verdict on its model ([`verdict`]), once identified.
+    pub assessment: Option<Assessment>,
+}
+
+/// Why `all` or `diag` did not fit a coupling that has data.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CouplingClass {
+    /// Solver noise ([`survey::solver_noise`]).
+    SolverNoise,
+    /// No fluid memory ([`survey::no_memory`]): `K = 0`, zero states, a constant added mass.
+    NoMemory {
+        /// The constant added mass: A∞ when the data have it, else the mean of A(ω).
+        added_mass: f64,
+    },
+    /// A diagonal whose damping is negative over a band ([`survey::non_physical_band`]): not
+    /// fitted unless named in the selection, and the run's verdict is `fail`.
+    NonPhysical(survey::NegativeBand),
+}
+
+impl CouplingClass {
+    /// A stable machine-readable name: `solver_noise`, `no_memory`, `non_physical`.
+    pub fn code(&self) -> &'static str {
+        match self {
+            CouplingClass::SolverNoise => "solver_noise",
+            CouplingClass::NoMemory { .. } => "no_memory",
+            CouplingClass::NonPhysical(_) => "non_physical",
+        }
+    }
+}
+
+/// A coupling with data that was not fitted.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeftOut {
+    /// Force DOF, zero-based.
+    pub i: usize,
+    /// Motion DOF, zero-based.
+    pub k: usize,
+    /// Why.
+    pub class: CouplingClass,
 }
 
 /// Something the user must be told about a run that succeeded.
@@ -262,6 +303,20 @@ pub enum Note {
         i: usize,
         /// Motion DOF, zero-based.
         k: usize,
+    },
+    /// `all` or `diag` left these couplings out as having no fluid memory: their kernel is zero.
+    NoMemory {
+        /// The couplings, zero-based.
+        couplings: Vec<(usize, usize)>,
+    },
+    /// `all` or `diag` refused to fit a diagonal whose damping is negative over a band.
+    NonPhysical {
+        /// DOF, zero-based.
+        i: usize,
+        /// DOF, zero-based (= `i`).
+        k: usize,
+        /// The band.
+        band: survey::NegativeBand,
     },
     /// Diagonal models that are not passive, when passivity was only checked.
     NotPassive {
@@ -343,6 +398,8 @@ pub struct Identification {
     pub a_inf_estimated: bool,
     /// What the user must be told, in the order found.
     pub notes: Vec<Note>,
+    /// The couplings with data that `all` or `diag` did not fit, and why, by `(i, k)`.
+    pub left_out: Vec<LeftOut>,
     /// The frequencies of the data, rad/s (what the [`SampleSet`] indices refer to).
     pub omega: Vec<f64>,
 }
@@ -356,6 +413,19 @@ impl Identification {
     /// The model of coupling `(i, k)` with its samples, if it was identified.
     pub fn coupling(&self, i: usize, k: usize) -> Option<(&RadiationModel, &SampleSet)> {
         Some((self.matrix.model(i, k)?, &self.job(i, k)?.samples))
+    }
+
+    /// The worst verdict over the identified couplings (`Pass` when there are none), `Fail`
+    /// when a coupling was refused as non-physical.
+    pub fn verdict(&self) -> Verdict {
+        let refused =
+            self.left_out.iter().any(|l| matches!(l.class, CouplingClass::NonPhysical(_)));
+        self.jobs
+            .iter()
+            .filter_map(|j| j.assessment.as_ref().map(|a| a.verdict))
+            .chain(refused.then_some(Verdict::Fail))
+            .max()
+            .unwrap_or(Verdict::Pass)
     }
 
     /// The wild points removed by cleaning, as `(i, k, ω)`, in job order.
@@ -407,17 +477,46 @@ pub fn run_with_progress(
     let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
     let pairs = (0..n).flat_map(|i| (0..n).map(move |k| (i, k)));
     let mut notes = Vec::new();
+    let mut left_out = Vec::new();
     let selected: Vec<(usize, usize)> = match &plan.selection {
         Selection::All | Selection::Diagonal => {
             let diag_only = plan.selection == Selection::Diagonal;
             let candidates: Vec<(usize, usize)> =
                 pairs.filter(|&(i, k)| !diag_only || i == k).collect();
-            let left_out: Vec<(usize, usize)> =
+            let noisy: Vec<(usize, usize)> =
                 candidates.iter().copied().filter(|&(i, k)| noise[i * n + k]).collect();
-            if !left_out.is_empty() {
-                notes.push(Note::SolverNoise { couplings: left_out });
+            if !noisy.is_empty() {
+                notes.push(Note::SolverNoise { couplings: noisy.clone() });
             }
-            candidates.into_iter().filter(|&(i, k)| kept(i, k)).collect()
+            left_out.extend(noisy.iter().map(|&(i, k)| LeftOut {
+                i,
+                k,
+                class: CouplingClass::SolverNoise,
+            }));
+            let mut selected = Vec::new();
+            let mut memoryless = Vec::new();
+            for (i, k) in candidates.into_iter().filter(|&(i, k)| kept(i, k)) {
+                let (w, a, b) = (data.omega(), data.added_mass(i, k), data.damping(i, k));
+                if survey::no_memory(w, a, b) {
+                    let added_mass =
+                        data.a_inf(i, k).unwrap_or_else(|| a.iter().sum::<f64>() / a.len() as f64);
+                    memoryless.push((i, k));
+                    left_out.push(LeftOut { i, k, class: CouplingClass::NoMemory { added_mass } });
+                } else if let Some(band) = (i == k)
+                    .then(|| survey::non_physical_band(w, b))
+                    .flatten()
+                    .filter(|band| !(plan.auto_clean && irregular(w, a, b, band)))
+                {
+                    notes.push(Note::NonPhysical { i, k, band });
+                    left_out.push(LeftOut { i, k, class: CouplingClass::NonPhysical(band) });
+                } else {
+                    selected.push((i, k));
+                }
+            }
+            if !memoryless.is_empty() {
+                notes.push(Note::NoMemory { couplings: memoryless });
+            }
+            selected
         }
         Selection::List(list) => {
             for &(i, k) in list {
@@ -495,13 +594,36 @@ pub fn run_with_progress(
         notes.push(Note::NotPassive { couplings: not_passive });
     }
     jobs.sort_by_key(|j| (j.i, j.k));
+    for job in &mut jobs {
+        if let Some(model) = matrix.model(job.i, job.k) {
+            let max_order = job.fixed_order.unwrap_or(plan.options.max_order);
+            job.assessment = Some(verdict::assess(
+                data,
+                job.i,
+                job.k,
+                model,
+                &job.samples,
+                plan.options.r2_threshold,
+                max_order,
+            ));
+        }
+    }
     Ok(Identification {
         matrix,
         jobs,
         a_inf_estimated: estimate,
         notes,
+        left_out,
         omega: data.omega().to_vec(),
     })
+}
+
+/// Whether the negative damping of `band` lies in an irregular-frequency band that cleaning
+/// removes ([`clean::bands`]): then the coupling is not refused, its band is cleaned.
+fn irregular(w: &[f64], a: &[f64], b: &[f64], band: &survey::NegativeBand) -> bool {
+    clean::bands(w, a, b, &vec![false; w.len()])
+        .iter()
+        .any(|r| w[r.first] <= band.lo && band.hi <= w[r.last])
 }
 
 /// Resolves orders, ranges and drops of the selected couplings, in the order the plan lists
@@ -576,6 +698,7 @@ fn resolve_jobs(
             k: d.k,
             samples: SampleSet::new(omega, d.range, d.removed),
             fixed_order: d.order,
+            assessment: None,
         })
         .collect())
 }

@@ -42,8 +42,94 @@ pub const NEGLIGIBLE_GLOBAL: f64 = 1e-10;
 
 /// An off-diagonal coupling whose largest |X_ik| is below this fraction of
 /// sqrt(max |X_ii| · max |X_kk|) is noise: the couplings that vanish by symmetry come out of BEM
-/// codes at 1e-17 to 1e-5 of that scale (mesh noise), real ones at 1e-2 and above.
-pub const NEGLIGIBLE_PAIR: f64 = 1e-3;
+/// codes at 1e-17 to 2.4e-3 of that scale (mesh noise; 2.4e-3 is heave-sway of the Capytaine
+/// axisymmetric float, whose generated lid is not quite symmetric), real ones at 1.4e-2 and
+/// above (heave-pitch of the WAMIT FPSO).
+pub const NEGLIGIBLE_PAIR: f64 = 5e-3;
+
+/// A coupling has no fluid memory when its largest |B(ω)| is below this fraction of the largest
+/// ω·|A(ω)|: its kernel is K = 0 (zero states) and its radiation force the constant added mass
+/// alone (the roll of a sphere about its centre, the yaw of an axisymmetric body). A real
+/// kernel has |B| and ω|A − A∞| of the same size (they are the real and imaginary parts of
+/// K(jω)).
+pub const NO_MEMORY: f64 = 1e-3;
+
+/// A diagonal coupling is non-physical when its damping is negative beyond this fraction of its
+/// largest damping at [`NON_PHYSICAL_RUN`] or more consecutive samples: the damping of a single
+/// DOF is the power the body radiates and cannot be negative; solver noise stays far below 1 %
+/// (the Capytaine heave of the two-body device, −0.2 %), an isolated wild point is one sample.
+pub const NON_PHYSICAL_FRACTION: f64 = 1e-2;
+
+/// Consecutive samples of negative damping that make a band (see [`NON_PHYSICAL_FRACTION`]).
+pub const NON_PHYSICAL_RUN: usize = 3;
+
+/// Whether a coupling has no fluid memory ([`NO_MEMORY`]).
+pub fn no_memory(omega: &[f64], added_mass: &[f64], damping: &[f64]) -> bool {
+    let b = damping.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let wa = omega.iter().zip(added_mass).fold(0.0_f64, |m, (w, a)| m.max((w * a).abs()));
+    wa > 0.0 && b <= NO_MEMORY * wa
+}
+
+/// A band of negative damping of a diagonal coupling.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct NegativeBand {
+    /// First frequency of the band, rad/s.
+    pub lo: f64,
+    /// Last frequency of the band, rad/s.
+    pub hi: f64,
+    /// Samples in the band.
+    pub samples: usize,
+    /// The most negative damping in the band.
+    pub worst: f64,
+    /// The largest damping of the coupling.
+    pub max: f64,
+}
+
+impl std::fmt::Display for NegativeBand {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "damping negative at {:.4}-{:.4} rad/s ({} samples), down to {:.4e} = {:.1} % of the largest",
+            self.lo,
+            self.hi,
+            self.samples,
+            self.worst,
+            100.0 * self.worst / self.max
+        )
+    }
+}
+
+/// The widest band of negative damping beyond the tolerance of solver noise
+/// ([`NON_PHYSICAL_FRACTION`], [`NON_PHYSICAL_RUN`]) of a diagonal coupling, if any: its
+/// samples are consecutive and negative, at least one beyond the tolerance.
+pub fn non_physical_band(omega: &[f64], damping: &[f64]) -> Option<NegativeBand> {
+    let max = damping.iter().copied().fold(0.0_f64, f64::max);
+    let mut best: Option<NegativeBand> = None;
+    let mut j = 0;
+    while j < damping.len() {
+        if damping[j] >= 0.0 {
+            j += 1;
+            continue;
+        }
+        let start = j;
+        while j < damping.len() && damping[j] < 0.0 {
+            j += 1;
+        }
+        let worst = damping[start..j].iter().copied().fold(0.0_f64, f64::min);
+        let deep = max <= 0.0 || worst < -NON_PHYSICAL_FRACTION * max;
+        if j - start >= NON_PHYSICAL_RUN && deep && best.is_none_or(|b| j - start > b.samples) {
+            best = Some(NegativeBand {
+                lo: omega[start],
+                hi: omega[j - 1],
+                samples: j - start,
+                worst,
+                max,
+            });
+        }
+    }
+    best
+}
 
 /// The samples of one quantity of every coupling: `(i, k)` gives the samples of coupling
 /// (i, k) over frequency (one value for a single matrix).

@@ -10,7 +10,6 @@ use anyhow::Context;
 use fdi_io::model::{SourceInfo, sha256_hex};
 
 use fdi_io::config::FitConfig;
-use fdi_radiation::PassivityMode;
 
 use super::fit::execute;
 use crate::args::DemoArgs;
@@ -33,13 +32,15 @@ pub(crate) fn run(args: &DemoArgs) -> anyhow::Result<()> {
         format: "capytaine".into(),
         sha256: sha256_hex(DEMO_NC),
     };
-    let config = FitConfig { passivity: Some(PassivityMode::Enforce), ..FitConfig::default() };
+    // The defaults of `fdi fit`: what a user's own run gives.
+    let config = FitConfig::default();
     let outputs = Outputs {
         model: Some(dir.join("model.json")),
         report: Some(dir.join("report.html")),
         hydrodyn: Some(dir.join("model.ss")),
         json: false,
         single_thread: false,
+        list_removed: false,
     };
     let done = execute(&db, source, config, &outputs)?;
     let show = |p: &str| Path::new(dir).join(p).display().to_string();

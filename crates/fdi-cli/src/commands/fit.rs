@@ -19,13 +19,13 @@ use fdi_io::model::{ModelFile, SourceInfo};
 use fdi_radiation::pipeline::{self, Identification, PlanError};
 
 use crate::args::FitArgs;
-use crate::error::usage;
+use crate::error::{EXIT_FAILED_MODELS, usage};
 use crate::options::{self, Outputs, config_error};
 use crate::output;
 use crate::render::table;
 
-/// Runs `fdi fit`.
-pub(crate) fn run(args: &FitArgs) -> anyhow::Result<()> {
+/// Runs `fdi fit`; the exit code is 0, or [`EXIT_FAILED_MODELS`] when some coupling failed.
+pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
     let settings = options::fit(args)?;
     if !settings.outputs.single_thread {
         // Start the worker threads now, so that they are up while the file is read rather than
@@ -34,7 +34,8 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<()> {
     }
     let db = super::read_database(&args.input, &settings.config.read_options())?.database;
     let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
-    execute(&db, source, settings.config, &settings.outputs).map(|_| ())
+    let executed = execute(&db, source, settings.config, &settings.outputs)?;
+    Ok(if executed.model.verdict.as_deref() == Some("fail") { EXIT_FAILED_MODELS } else { 0 })
 }
 
 /// Outcome of [`execute`], for the demo's summary.
@@ -76,19 +77,21 @@ pub(crate) fn execute(
 
     config.record_cleaning(&identification);
     let options_json = serde_json::to_value(&config)?;
-    let model = ModelFile::from_identification(
+    let mut model = ModelFile::from_identification(
         env!("CARGO_PKG_VERSION"),
         source,
         options_json,
         db.dof_labels.clone(),
         &identification,
     );
+    model.notes = notes.clone();
     model.validate().context("the model file failed its own validation")?;
     write_outputs(db, &data, &model, &identification, &config, &notes, outputs)?;
     if outputs.json {
         output::stdout(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
     } else {
-        output::stdout(&table::fit(&model, &identification, db, seconds, &notes))?;
+        let table = table::fit(&model, &identification, db, seconds, &notes, outputs.list_removed);
+        output::stdout(&table)?;
     }
     Ok(Executed { model, seconds })
 }

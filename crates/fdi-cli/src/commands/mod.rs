@@ -13,14 +13,16 @@ use anyhow::Context;
 use crate::args::{Cli, Command, FrespCommand};
 use crate::error::usage;
 
-/// Runs the parsed command.
-pub(crate) fn run(cli: Cli) -> anyhow::Result<()> {
+/// Runs the parsed command; `Ok` carries the exit code of a command that did its job (0, or
+/// [`crate::error::EXIT_FAILED_MODELS`] when `fdi fit` wrote models of which some failed).
+pub(crate) fn run(cli: Cli) -> anyhow::Result<u8> {
+    let done = |r: anyhow::Result<()>| r.map(|()| 0);
     match cli.command {
         Command::Fit(args) => fit::run(&args),
-        Command::Inspect(args) => inspect::run(&args),
-        Command::Convert(args) => convert::run(&args),
-        Command::Demo(args) => demo::run(&args),
-        Command::Fresp(FrespCommand::Fit(args)) => fresp::fit(&args),
+        Command::Inspect(args) => done(inspect::run(&args)),
+        Command::Convert(args) => done(convert::run(&args)),
+        Command::Demo(args) => done(demo::run(&args)),
+        Command::Fresp(FrespCommand::Fit(args)) => done(fresp::fit(&args)),
     }
 }
 

@@ -37,6 +37,17 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
         Note::ZeroCoupling { i, k } => {
             format!("coupling {}-{} is zero at every frequency and was skipped", i + 1, k + 1)
         }
+        Note::NoMemory { couplings } => format!(
+            "{} coupling(s) have no fluid memory (|B| below {:.0e} of ω|A|): K = 0 with zero states, the added mass alone: {}",
+            couplings.len(),
+            survey::NO_MEMORY,
+            names(couplings)
+        ),
+        Note::NonPhysical { i, k, band } => format!(
+            "coupling {}-{} of {file} is not physical and was NOT fitted: {band}; name it in --couplings to fit it anyway",
+            i + 1,
+            k + 1
+        ),
         Note::NotPassive { couplings } => {
             debug_assert_eq!(plan.passivity, PassivityMode::Check);
             format!(
@@ -55,6 +66,7 @@ pub(crate) fn fit(
     db: &HydroDatabase,
     seconds: f64,
     notes: &[String],
+    list_removed: bool,
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -69,8 +81,8 @@ pub(crate) fn fit(
     );
     let _ = writeln!(
         s,
-        "{:>5} {:>5} {:>8} {:>8} {:>6} {:>7} {:>12} {:>8}",
-        "i-k", "order", "R2_A", "R2_B", "stable", "passive", "A_inf", "dropped"
+        "{:>5} {:>5} {:>8} {:>8} {:>6} {:>7} {:>12} {:>8} {:>7} {:>7}",
+        "i-k", "order", "R2_A", "R2_B", "stable", "passive", "A_inf", "dropped", "K(t)", "verdict"
     );
     for c in &model.couplings {
         let dropped =
@@ -82,7 +94,7 @@ pub(crate) fn fit(
         };
         let _ = writeln!(
             s,
-            "{:>5} {:>5} {:>8.4} {:>8.4} {:>6} {:>7} {:>12.4e}{} {:>7}",
+            "{:>5} {:>5} {:>8.4} {:>8.4} {:>6} {:>7} {:>12.4e}{} {:>7} {:>7} {:>7}",
             format!("{}-{}", c.i, c.k),
             c.order,
             c.r2_a,
@@ -91,7 +103,13 @@ pub(crate) fn fit(
             passive,
             c.ainf,
             if c.ainf_estimated { "*" } else { " " },
-            dropped
+            dropped,
+            c.impulse_error.map(|e| format!("{:.1}%", 100.0 * e)).unwrap_or_else(|| "-".into()),
+            match c.verdict.as_deref() {
+                Some("fail") => "FAIL",
+                Some(v) => v,
+                None => "-",
+            }
         );
     }
     if model.couplings.iter().any(|c| c.ainf_estimated) {
@@ -105,8 +123,28 @@ pub(crate) fn fit(
         seconds * 1e3,
         states
     );
+    if list_removed {
+        for c in &model.couplings {
+            for r in &c.removed {
+                let _ =
+                    writeln!(s, "removed {}-{} at {:.4} rad/s: {}", c.i, c.k, r.omega, r.reason);
+            }
+        }
+    }
+    for c in &model.couplings {
+        for concern in &c.concerns {
+            let _ = writeln!(s, "{} {}-{}: {}", concern.severity, c.i, c.k, concern.message);
+        }
+    }
     for n in notes {
         let _ = writeln!(s, "note: {n}");
+    }
+    if model.verdict.as_deref() == Some("fail") {
+        let _ = writeln!(
+            s,
+            "FAILED: some models above are not fit to simulate with (exit code {})",
+            crate::error::EXIT_FAILED_MODELS
+        );
     }
     s
 }

@@ -45,6 +45,15 @@ pub(crate) fn sample() -> ModelFile {
         negative_bands: vec![],
         rms_rel_error: Some(1.5e-3),
         n_points: Some(57),
+        removed: vec![RemovedSample { omega: 2.51, reason: "dropped by the user".into() }],
+        verdict: Some("warn".into()),
+        concerns: vec![ConcernEntry {
+            code: "impulse_response".into(),
+            severity: "warn".into(),
+            message: "impulse response differs from K(t) of the damping data by 23 %".into(),
+        }],
+        impulse_error: Some(0.23),
+        min_damping_ratio: Some(0.607),
     });
     m.couplings.push(CouplingModel {
         i: 5,
@@ -65,6 +74,11 @@ pub(crate) fn sample() -> ModelFile {
         negative_bands: vec![(1.0, Some(2.0)), (3.0, None)],
         rms_rel_error: None,
         n_points: None,
+        removed: vec![],
+        verdict: None,
+        concerns: vec![],
+        impulse_error: None,
+        min_damping_ratio: None,
     });
     let mut b = vec![vec![0.0; 6]; 3];
     b[0][2] = 1.0;
