@@ -13,7 +13,12 @@
 //!    ignored, the exact passivity test.
 //!
 //! The search stops at the smallest order the [`OrderRule`](crate::OrderRule) accepts (and that
-//! is passive, with [`PassivityMode::Select`]).
+//! is passive, with [`PassivityMode::Select`]). Its cost is bounded: it also stops after
+//! [`STALL_ORDERS`] orders that did not remove [`STALL_GAIN`] of the remaining misfit of the best
+//! order so far, and before an order with more parameters than 3/4 of the real equations.
+//!
+//! Every candidate is made admissible ([`crate::admissible`]) before it is judged: poles the
+//! samples cannot resolve get the smallest admissible damping, negligible modes are removed.
 //!
 //! **Why WA fits `K(jω)` with a prescribed zero rather than `K(jω)/(jω)`.** The toolbox fits
 //! `K/(jω)` by `P'/Q` with `deg P' = n − 2`. Fitting `K` by `s P'(s)/Q(s)` (fdi-fit with
@@ -111,6 +116,13 @@ pub fn identify_estimating_a_inf(
 /// How much lower than the previous order's relative RMS error the first SK run of an order must
 /// end for the second start to be skipped.
 const SECOND_START_GAIN: f64 = 0.98;
+
+/// The order search stops after this many orders without a gain of [`STALL_GAIN`].
+const STALL_ORDERS: usize = 6;
+
+/// A new order counts as a gain when it removes at least this fraction of the remaining
+/// misfit `1 − min(R²_A, R²_B)` of the best order so far.
+const STALL_GAIN: f64 = 0.05;
 
 /// An SK start carried through the structured step.
 struct Finished {
@@ -542,7 +554,21 @@ fn run(
     let mut chosen: Option<(usize, OrderSelection)> = None;
     let mut first_r2: Option<usize> = None;
     let mut enforced_at: Option<(usize, EnforcementReport)> = None;
+    // The best passive model that enforcement made at an order that met the rule before it,
+    // for when no order meets the rule once passive.
+    let mut best_enforced: Option<(usize, Candidate, EnforcementReport)> = None;
+    // The best min(R²_A, R²_B) so far and the order that reached it, for the stall rule.
+    let mut best_key = f64::NEG_INFINITY;
+    let mut best_at = 0;
     for n in orders {
+        if !fixed && !cands.is_empty() {
+            // Bounded cost: stop when more parameters have stopped paying, or when the data
+            // cannot support them (fewer than 4/3 real equations per parameter).
+            let stalled = !options.scan_to_max && n >= best_at + STALL_ORDERS;
+            if stalled || 2 * ctx.n_params(n) > 3 * data.n_freqs() {
+                break;
+            }
+        }
         let previous = cands.last().filter(|c| c.order + 1 == n);
         let cand = match ctx.fit_order(n, previous) {
             Ok(c) => c,
@@ -552,6 +578,10 @@ fn run(
             Err(e) => return Err(e),
         };
         let idx = cands.len();
+        let key = cand.r2_a.min(cand.r2_b);
+        if cands.is_empty() || key > best_key + STALL_GAIN * (1.0 - best_key).max(0.0) {
+            (best_key, best_at) = (key, n);
+        }
         let meets = options.order_rule.accepts(cand.r2_a, cand.r2_b, options.r2_threshold);
         let passive = cand.passivity.as_ref().is_some_and(|p| p.passive);
         cands.push(cand);
@@ -584,6 +614,11 @@ fn run(
                         cands[idx] = enforced;
                         enforced_at = Some((idx, report));
                         chosen = Some((idx, OrderSelection::Threshold));
+                    } else if report.success {
+                        let key = |c: &Candidate| c.r2_a.min(c.r2_b);
+                        if best_enforced.as_ref().is_none_or(|b| key(&enforced) > key(&b.1)) {
+                            best_enforced = Some((idx, enforced, report));
+                        }
                     }
                 }
                 PassivityMode::Select | PassivityMode::Enforce if meets && passive => {
@@ -597,6 +632,13 @@ fn run(
         if chosen.is_some() && !options.scan_to_max {
             break;
         }
+    }
+    if chosen.is_none()
+        && let Some((idx, enforced, report)) = best_enforced
+    {
+        cands[idx] = enforced;
+        enforced_at = Some((idx, report));
+        chosen = Some((idx, OrderSelection::BestAvailable));
     }
     let (idx, selection) = match (chosen, first_r2) {
         (Some(c), _) => c,

@@ -267,7 +267,13 @@ pub(crate) fn assess(
         }
         Err(_) => f64::NAN,
     };
-    let gaps = crate::admissible::Band::new(&pick(w)).gaps();
+    // Gaps of the data's own grid in the range (removed samples do not make one).
+    let grid: Vec<f64> = w
+        .iter()
+        .copied()
+        .filter(|&x| samples.range.is_none_or(|(lo, hi)| x >= lo && x <= hi))
+        .collect();
+    let gaps = crate::admissible::Band::new(&grid).gaps();
     if impulse_error > IMPULSE_WARN {
         concerns.push(Concern::ImpulseResponse { error: impulse_error, gap: !gaps.is_empty() });
     }
