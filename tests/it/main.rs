@@ -1,4 +1,5 @@
 //! Workspace integration tests: repository tidiness and snapshots of real couplings.
 
 mod couplings;
+mod dirty;
 mod tidy;

@@ -167,14 +167,16 @@ fn a_file_without_a_inf_is_fitted_with_a_inf_estimated() {
 #[test]
 fn non_passive_diagonals_are_named_with_the_remedy() {
     let dir = tmp();
-    let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3,5-5"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3,5-5", "--passivity", "check"]);
+    // A non-passive diagonal fails its verdict: the models are written, the exit code is 3.
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let out = stdout(&o);
+    assert!(out.contains("fail 3-3: not passive"), "{out}");
     let note = out.lines().find(|l| l.contains("diagonal models are not passive"));
     let note = note.unwrap_or_else(|| panic!("no passivity note in:\n{out}"));
     assert!(note.contains("3-3") && note.contains("--passivity enforce"), "{note}");
-    // With enforcement they are passive, and the note is gone.
-    let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3,5-5", "--passivity", "enforce"]);
+    // With enforcement, the default, they are passive, and the note is gone.
+    let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3,5-5"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!stdout(&o).contains("not passive"), "{}", stdout(&o));
 }

@@ -131,7 +131,7 @@ fn barge_without_lid_shows_negative_damping_and_wild_points() {
     assert!(has("3-3", "B", 1.56), "{wild:?}");
     assert!(has("5-5", "A", 1.56), "{wild:?}");
     assert!(has("4-4", "A", 1.84), "{wild:?}");
-    assert!(has("4-4", "B", 1.80), "{wild:?}");
+    assert!(has("4-2", "B", 1.80), "{wild:?}");
     // Below the first irregular frequency the coefficients are smooth.
     assert!(wild.iter().all(|p| p.2 > 1.48 - 1e-9), "{wild:?}");
     assert_eq!(v["symmetry"]["b"]["symmetric"], false);

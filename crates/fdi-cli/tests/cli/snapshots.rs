@@ -506,19 +506,22 @@ fn demo_fit_table() {
 
 #[test]
 fn fit_tables_of_the_reader_fixtures() {
-    let cases: &[(&str, &str, &str)] = &[
-        ("fit_capytaine_sphere", "capytaine", "sphere_nc3.nc"),
-        ("fit_capytaine_wec_array", "capytaine", "wec_array.nc"),
-        ("fit_capytaine_two_bodies", "capytaine", "two_bodies.nc"),
-        ("fit_veres_v2", "veres", "v2-two-speeds.re7"),
-        ("fit_wamit_twobody", "wamit", "twobody.1"),
-        ("fit_wamit_descending", "wamit", "descending.1"),
-        ("fit_csv_heave_pitch", "csv", "heave-pitch.csv"),
-        ("fit_json_other_tool", "json", "other-tool.json"),
-        ("fit_nemoh_v2", "nemoh/v2/Results", "RadiationCoefficients.tec"),
+    // Reader fixtures of 3 to 5 frequencies cannot support a model to simulate with: the
+    // tables are written and the verdicts fail (exit code 3); the 13- and 40-frequency
+    // Capytaine files pass or warn.
+    let cases: &[(&str, &str, &str, i32)] = &[
+        ("fit_capytaine_sphere", "capytaine", "sphere_nc3.nc", 0),
+        ("fit_capytaine_wec_array", "capytaine", "wec_array.nc", 0),
+        ("fit_capytaine_two_bodies", "capytaine", "two_bodies.nc", 3),
+        ("fit_veres_v2", "veres", "v2-two-speeds.re7", 3),
+        ("fit_wamit_twobody", "wamit", "twobody.1", 3),
+        ("fit_wamit_descending", "wamit", "descending.1", 3),
+        ("fit_csv_heave_pitch", "csv", "heave-pitch.csv", 3),
+        ("fit_json_other_tool", "json", "other-tool.json", 3),
+        ("fit_nemoh_v2", "nemoh/v2/Results", "RadiationCoefficients.tec", 3),
     ];
-    for (name, sub, file) in cases {
-        check_exit(name, &fixtures(sub), &["fit", file], 0);
+    for &(name, sub, file, code) in cases {
+        check_exit(name, &fixtures(sub), &["fit", file], code);
     }
 }
 
@@ -574,7 +577,8 @@ fn round_json(v: &mut Value) {
 fn fit_json_of_a_small_fixture() {
     let dir = fixtures("wamit");
     let o = fdi(&dir, &["fit", "omega.1", "--json"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // Three frequencies cannot make a model to simulate with: written, and exit code 3.
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).is_empty(), "{}", stderr(&o));
     let mut v: Value = serde_json::from_str(&stdout(&o)).expect("one JSON document");
     assert_eq!(v["fdi_version"], env!("CARGO_PKG_VERSION"));

@@ -8,18 +8,34 @@ use crate::{MatrixData, PassivityMode, RationalFunction};
 
 use super::*;
 
+/// A∞ of the diagonals of [`body`]: small enough that the kernels carry memory against ω·A
+/// (see `survey::NO_MEMORY`).
+const DIAG_A_INF: f64 = 1.0e3;
+
 /// A known kernel of coupling `(i, k)`.
 type Truth = ((usize, usize), RationalFunction);
 
-/// Three DOFs: diagonals of orders 2, 3, 4, a real 1-3/3-1 coupling, and 1-2/2-1 at 1e-6 of
+/// Three DOFs: diagonals of orders 2, 3, 4 (the last passive by construction), a real 1-3/3-1 coupling, and 1-2/2-1 at 1e-6 of
 /// the diagonals (solver noise); the other couplings are zero. Returns the data and the kernels.
+/// A physical order-4 diagonal: two damped resonators in parallel,
+/// `K = c₁ s/Q₁ + c₂ s/Q₂`, each term with `Re K(jω) ≥ 0`.
+fn passive_order_4() -> RationalFunction {
+    use crate::Polynomial;
+    let q1 = Polynomial::new(vec![0.36, 2.0 * 0.35 * 0.6, 1.0]);
+    let q2 = Polynomial::new(vec![3.24, 2.0 * 0.25 * 1.8, 1.0]);
+    let (c1, c2) = (2.0e6, 3.0e6);
+    let num = &q2.scale(c1).shift_up(1) + &q1.scale(c2).shift_up(1);
+    RationalFunction::new(num, &q1 * &q2)
+}
+
 fn body(with_a_inf: bool) -> (MatrixData, Vec<Truth>) {
     let omega = test_grid();
     let (n, nf) = (3, omega.len());
     let mut truths: Vec<Truth> = Vec::new();
-    for i in 0..n {
+    for i in 0..2 {
         truths.push(((i, i), test_kernel(2 + i, true)));
     }
+    truths.push(((2, 2), passive_order_4()));
     let off = test_kernel(3, false);
     truths.push(((0, 2), off.clone()));
     truths.push(((2, 0), off));
@@ -30,7 +46,7 @@ fn body(with_a_inf: bool) -> (MatrixData, Vec<Truth>) {
     let (mut a, mut b, mut a_inf) =
         (vec![0.0; n * n * nf], vec![0.0; n * n * nf], vec![0.0; n * n]);
     for ((i, k), kern) in &truths {
-        let ainf = if i == k { 1.0e6 } else { 1.0e3 };
+        let ainf = if i == k { DIAG_A_INF } else { 1.0e3 };
         a_inf[i * n + k] = ainf;
         for (l, &w) in omega.iter().enumerate() {
             let v = kern.eval_jw(w);
@@ -49,10 +65,10 @@ fn fitted(id: &Identification) -> Vec<(usize, usize)> {
 fn all_leaves_out_solver_noise_and_says_so() {
     let (data, _) = body(true);
     let id = run(&data, None, &Plan::default()).unwrap();
-    assert_eq!(fitted(&id), [(0, 0), (0, 2), (1, 1), (2, 0), (2, 2)]);
+    assert_eq!(fitted(&id), [(0, 0), (0, 2), (1, 1), (2, 0), (2, 2)], "{:?}", id.notes);
     // The tiny pair and the declared all-zero pair are noise.
     assert_eq!(id.notes[0], Note::SolverNoise { couplings: vec![(0, 1), (1, 0), (1, 2), (2, 1)] });
-    assert!(id.notes[1..].iter().all(|n| matches!(n, Note::NotPassive { .. })));
+    assert_eq!(id.notes.len(), 1, "{:?}", id.notes);
     assert!(!id.a_inf_estimated);
     for c in &id.matrix.couplings {
         assert!(c.model.r2_a.min(c.model.r2_b) > 0.99 && c.model.stable, "{}-{}", c.i, c.k);
@@ -96,7 +112,11 @@ fn a_inf_is_estimated_when_absent_and_refused_when_demanded() {
     assert!(id.a_inf_estimated);
     assert_eq!(id.notes, [Note::AInfEstimated]);
     let m = id.matrix.model(0, 0).unwrap();
-    assert!(m.a_inf_estimated && (m.a_inf - 1.0e6).abs() < 1e-3 * 1.0e6, "A∞ {}", m.a_inf);
+    assert!(
+        m.a_inf_estimated && (m.a_inf - DIAG_A_INF).abs() < 1e-3 * DIAG_A_INF,
+        "A∞ {}",
+        m.a_inf
+    );
     plan.a_inf = AInf::Given;
     assert_eq!(run(&data, None, &plan).unwrap_err(), PlanError::NoAInf);
     // Asked for explicitly, the estimate is not a note.
@@ -188,7 +208,7 @@ fn cleaning_removes_a_spike_and_records_why() {
     let a_inf: Vec<f64> = (0..n * n).map(|ik| data.a_inf(ik / n, ik % n).unwrap()).collect();
     // A wild point in A_22 at sample 50: the added mass doubled.
     let f = (n + 1) * nf + 50;
-    a[f] += (a[f] - 1.0e6).abs().max(1e5) * 5.0;
+    a[f] += (a[f] - DIAG_A_INF).abs().max(0.1 * DIAG_A_INF) * 5.0;
     let data = MatrixData::new(n, omega.clone(), a, b, Some(a_inf)).unwrap();
     let mut plan = Plan::default();
     plan.selection = Selection::Diagonal;
@@ -212,6 +232,7 @@ fn non_passive_diagonals_are_a_note_only_when_merely_checked() {
     // A low fixed order on the order-4 diagonal misses it; whether passive or not, the note
     // must agree with the models.
     let mut plan = Plan::default();
+    plan.passivity = PassivityMode::Check;
     plan.selection = Selection::Diagonal;
     plan.orders.push(OrderRequest { coupling: (2, 2), order: 2, label: "o".into() });
     let id = run(&data, None, &plan).unwrap();

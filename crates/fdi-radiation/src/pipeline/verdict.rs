@@ -10,7 +10,7 @@
 //! | impulse response against `K(t)` of the damping data (eq. 9), `‖ΔK‖/‖K‖` | above [`IMPULSE_WARN`] | above [`IMPULSE_FAIL`], unless the samples have a gap |
 //! | a gap in the samples ([`crate::admissible::Band::gaps`]) | always | |
 //! | diagonal not passive (exact test) | | always |
-//! | estimated A∞ of a diagonal | farther from `A(ω_max)` than the range of `A` | negative |
+//! | estimated A∞ of a diagonal | farther from `A(ω_max)` than the range of `A` and [`AINF_TREND`] of it | negative |
 //! | samples removed | more than [`REMOVED_WARN`] | more than [`REMOVED_FAIL`] |
 //! | order at the largest allowed without meeting the rule | always | |
 //! | diagonal damping data negative over a band ([`crate::survey::non_physical_band`]) | | always |
@@ -25,6 +25,10 @@ use std::fmt;
 use crate::pipeline::SampleSet;
 use crate::time::{Tail, compare_impulse, default_time_grid};
 use crate::{MatrixData, RadiationData, RadiationModel};
+
+/// An estimated A∞ of a diagonal is off the trend when it is farther from `A(ω_max)` than
+/// both the range of `A` and this fraction of `|A(ω_max)|`.
+pub const AINF_TREND: f64 = 0.1;
 
 /// Below this `min(R²_A, R²_B)` a model fails.
 pub const R2_FAIL: f64 = 0.9;
@@ -298,7 +302,7 @@ pub(crate) fn assess(
         let a_last = ak.last().copied().unwrap_or(f64::NAN);
         if model.a_inf < 0.0 {
             concerns.push(Concern::NegativeAInf { value: model.a_inf });
-        } else if (model.a_inf - a_last).abs() > (hi - lo) {
+        } else if (model.a_inf - a_last).abs() > (hi - lo).max(AINF_TREND * a_last.abs()) {
             concerns.push(Concern::AInfOffTrend { value: model.a_inf, a_last, range: hi - lo });
         }
     }

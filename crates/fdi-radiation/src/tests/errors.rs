@@ -101,13 +101,14 @@ fn identification_errors() {
 
 #[test]
 fn the_search_stops_when_the_data_run_out() {
-    // Five frequencies give ten equations: WA orders up to 5 fit (2n − 1 ≤ 10), order 6 does not.
+    // Five frequencies give ten equations; the search takes at most 3/4 of them as parameters:
+    // WA orders up to 4 (2n − 1 ≤ 7.5), not 5.
     let omega = vec![0.3, 0.6, 1.0, 1.6, 2.5];
     let data = synth(&test_kernel(8, true), 1.0, &omega);
     let mut o = RadiationOptions::default();
     o.r2_threshold = 1.0;
     let m = identify(&data, 1.0, &o).unwrap();
-    assert_eq!(m.order_scan.last().unwrap().order, 5);
+    assert_eq!(m.order_scan.last().unwrap().order, 4);
 }
 
 #[test]

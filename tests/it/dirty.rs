@@ -1,0 +1,246 @@
+//! Trust on dirty data: the project's Capytaine fixtures of real solver quirks
+//! (`tests/data/dirty/`, see its README) and, when present, the shared real files, fitted with
+//! the defaults of `fdi fit`. Every model must be admissible (checked here from the poles and
+//! the samples, not by the library's own rule), every diagonal passive, and the quirks must be
+//! classified, cleaned or refused as the fixture's README says they should.
+
+use std::path::{Path, PathBuf};
+
+use fdi_io::config::FitConfig;
+use fdi_radiation::pipeline::{self, CouplingClass, Identification, Verdict};
+use fdi_radiation::{MatrixData, RadiationModel};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("data/dirty").join(name)
+}
+
+/// Reads `path` and runs the pipeline with `fdi fit`'s defaults (plus `couplings`, if given).
+fn fit(
+    path: &Path,
+    couplings: Option<&str>,
+) -> (fdi_io::HydroDatabase, MatrixData, Identification) {
+    let db = fdi_io::read(path, &fdi_io::ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .database;
+    let data = db.to_matrix_data().expect("radiation data");
+    let config = FitConfig { couplings: couplings.map(String::from), ..FitConfig::default() };
+    let plan = config.to_plan(db.n_dofs()).expect("the default plan");
+    let id = pipeline::run(&data, Some(&db.has_data), &plan)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    (db, data, id)
+}
+
+/// The frequencies coupling `(i, k)` was fitted to.
+fn kept_omega(id: &Identification, i: usize, k: usize) -> Vec<f64> {
+    id.job(i, k).expect("a job").samples.kept.iter().map(|&f| id.omega[f]).collect()
+}
+
+/// The admissibility rule, written out independently of `fdi_radiation::admissible`: inside
+/// the band the half-power bandwidth 2ζ|p| covers the interval around |p|; in a gap (an
+/// interval wider than 3 medians of the up to 8 intervals around it) and outside the band
+/// ζ ≥ 0.3.
+fn inadmissible_poles(model: &RadiationModel, omega: &[f64]) -> Vec<String> {
+    let d: Vec<f64> = omega.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut bad = Vec::new();
+    for p in &model.poles {
+        let wn = p.norm();
+        let zeta = if p.im == 0.0 { 1.0 } else { -p.re / wn };
+        let needed = if wn < omega[0] || wn > omega[omega.len() - 1] {
+            0.3
+        } else {
+            let j = omega.iter().rposition(|&w| w <= wn).unwrap().min(d.len() - 1);
+            let mut around: Vec<f64> = (j.saturating_sub(4)..(j + 5).min(d.len()))
+                .filter(|&m| m != j)
+                .map(|m| d[m])
+                .collect();
+            around.sort_by(f64::total_cmp);
+            let gap = !around.is_empty() && d[j] > 3.0 * around[around.len() / 2];
+            let bandwidth = (d[j] / (2.0 * wn)).min(1.0);
+            if gap { bandwidth.max(0.3) } else { bandwidth }
+        };
+        if p.re >= 0.0 || zeta < needed * (1.0 - 1e-6) {
+            bad.push(format!("pole {p} (ζ {zeta:.2e}, needs {needed:.2e})"));
+        }
+    }
+    bad
+}
+
+/// Every model stable and admissible, every diagonal passive.
+fn assert_trustworthy(name: &str, id: &Identification) {
+    for c in &id.matrix.couplings {
+        let bad = inadmissible_poles(&c.model, &kept_omega(id, c.i, c.k));
+        assert!(bad.is_empty(), "{name} {}-{}: {bad:?}", c.i + 1, c.k + 1);
+        assert!(c.model.stable, "{name} {}-{} unstable", c.i + 1, c.k + 1);
+        if c.i == c.k {
+            let passive = c.model.passivity.as_ref().is_some_and(|p| p.passive);
+            assert!(passive, "{name} {}-{} not passive", c.i + 1, c.k + 1);
+        }
+    }
+}
+
+fn min_r2(m: &RadiationModel) -> f64 {
+    m.r2_a.min(m.r2_b)
+}
+
+fn left_out(id: &Identification, i: usize, k: usize) -> Option<CouplingClass> {
+    id.left_out.iter().find(|l| (l.i, l.k) == (i, k)).map(|l| l.class)
+}
+
+#[test]
+fn every_fixture_gives_admissible_stable_passive_models() {
+    for name in [
+        "nolid_cylinder.nc",
+        "lid_cylinder.nc",
+        "two_body_wec.nc",
+        "axisymmetric_float.nc",
+        "coarse_gap.nc",
+    ] {
+        let (_, _, id) = fit(&fixture(name), None);
+        assert!(!id.matrix.couplings.is_empty(), "{name}: nothing fitted");
+        assert_trustworthy(name, &id);
+    }
+}
+
+#[test]
+fn the_shared_real_files_pass_or_warn_with_high_r2() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
+    let files = [
+        "wamit-fpso/fpso.1",
+        "veres-supply/input.re7",
+        "capytaine-sphere/sphere_hydrodynamics.nc",
+        "nemoh-ellipsoid/RadiationCoefficients.tec",
+    ];
+    let (mut fitted, mut good) = (0, 0);
+    for f in files {
+        let path = dir.join(f);
+        if !path.exists() {
+            return;
+        }
+        let (_, _, id) = fit(&path, None);
+        assert_trustworthy(f, &id);
+        assert_ne!(id.verdict(), Verdict::Fail, "{f}");
+        for c in &id.matrix.couplings {
+            fitted += 1;
+            good += usize::from(min_r2(&c.model) >= 0.99);
+            if c.i == c.k {
+                assert!(
+                    min_r2(&c.model) >= 0.98,
+                    "{f} {}-{}: {}",
+                    c.i + 1,
+                    c.k + 1,
+                    min_r2(&c.model)
+                );
+            }
+        }
+    }
+    assert!(good as f64 >= 0.95 * fitted as f64, "{good} of {fitted} couplings at R² >= 0.99");
+}
+
+#[test]
+fn axisymmetric_float_yaw_and_symmetry_noise_are_not_fitted() {
+    let (_, _, id) = fit(&fixture("axisymmetric_float.nc"), None);
+    // Yaw is 1e-26 of surge; heave-sway and heave-roll are mesh noise (2.4e-3 of their pair).
+    for (i, k) in [(5, 5), (2, 1), (2, 3), (1, 2), (3, 2)] {
+        assert_eq!(left_out(&id, i, k), Some(CouplingClass::SolverNoise), "{}-{}", i + 1, k + 1);
+        assert!(id.matrix.model(i, k).is_none());
+    }
+    for (i, k) in [(0, 0), (1, 1), (2, 2), (3, 3), (4, 4), (0, 4), (4, 0)] {
+        assert!(id.matrix.model(i, k).is_some(), "{}-{} fitted", i + 1, k + 1);
+    }
+}
+
+#[test]
+fn the_lid_free_cylinder_is_cleaned_where_it_can_be_and_refused_where_it_cannot() {
+    let (_, _, id) = fit(&fixture("nolid_cylinder.nc"), None);
+    // Heave damping is negative over 2.56-2.66 rad/s (an irregular frequency, -3.3 % of its
+    // peak): refused, the band named, and the run fails.
+    match left_out(&id, 2, 2) {
+        Some(CouplingClass::NonPhysical(band)) => {
+            assert!((band.lo - 2.56).abs() < 1e-9 && (band.hi - 2.66).abs() < 1e-9, "{band:?}");
+            assert_eq!(band.samples, 6);
+        }
+        other => panic!("3-3: {other:?}"),
+    }
+    assert_eq!(id.verdict(), Verdict::Fail);
+    // Roll and pitch: the irregular band at 2.18-2.20 rad/s is removed and the model follows
+    // the lid solution there.
+    let lid_db = fdi_io::capytaine::read(&fixture("lid_cylinder.nc")).expect("lid data");
+    for (i, k) in [(0, 0), (3, 3), (4, 4)] {
+        let (model, samples) = id.coupling(i, k).expect("fitted");
+        let removed: Vec<f64> = samples.removed.iter().map(|r| id.omega[r.0]).collect();
+        assert!(
+            removed.iter().any(|w| (w - 2.18).abs() < 1e-9),
+            "{}-{}: {removed:?}",
+            i + 1,
+            k + 1
+        );
+        let b_lid = lid_db.damping.coupling(i, k);
+        let scale = b_lid.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (f, &w) in lid_db.omega.iter().enumerate() {
+            if removed.iter().any(|r| (r - w).abs() < 1e-9) {
+                let b = model.kernel.eval_jw(w).re;
+                assert!(
+                    (b - b_lid[f]).abs() <= 0.1 * b_lid[f].abs().max(0.1 * scale),
+                    "{}-{} at {w}: model {b:.4e}, lid {:.4e}",
+                    i + 1,
+                    k + 1,
+                    b_lid[f]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn two_body_device_refuses_negative_damping_and_fails_loudly() {
+    let (_, _, id) = fit(&fixture("two_body_wec.nc"), None);
+    let refused: Vec<(usize, usize)> = id
+        .left_out
+        .iter()
+        .filter(|l| matches!(l.class, CouplingClass::NonPhysical(_)))
+        .map(|l| (l.i + 1, l.k + 1))
+        .collect();
+    assert!(refused.contains(&(4, 4)) && refused.contains(&(5, 5)), "{refused:?}");
+    assert_eq!(id.verdict(), Verdict::Fail);
+    // Both yaw diagonals are noise.
+    assert_eq!(left_out(&id, 5, 5), Some(CouplingClass::SolverNoise));
+    assert_eq!(left_out(&id, 11, 11), Some(CouplingClass::SolverNoise));
+    // The heaves are physical and well fitted.
+    for i in [2, 8] {
+        let a = id.job(i, i).and_then(|j| j.assessment.as_ref()).expect("heave fitted");
+        assert_ne!(a.verdict, Verdict::Fail, "{}-{}: {:?}", i + 1, i + 1, a.concerns);
+    }
+}
+
+#[test]
+fn a_gap_in_the_grid_is_flagged_and_the_models_hold_against_the_dense_run() {
+    let (_, _, id) = fit(&fixture("coarse_gap.nc"), None);
+    // coarse_gap.nc is demo.nc's hull at 0.1..0.5 and 1.2..2.4 rad/s: demo.nc is the truth.
+    let dense = fdi_io::capytaine::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/fdi-cli/demo/demo.nc"),
+    )
+    .expect("demo data");
+    for (i, k) in [(2, 2), (4, 4), (2, 4)] {
+        let job = id.job(i, k).expect("fitted");
+        let a = job.assessment.as_ref().expect("assessed");
+        assert!(
+            a.concerns.iter().any(|c| c.code() == "gaps"),
+            "{}-{}: {:?}",
+            i + 1,
+            k + 1,
+            a.concerns
+        );
+        let model = id.matrix.model(i, k).unwrap();
+        let b = dense.damping.coupling(i, k);
+        let (mut err, mut tot) = (0.0, 0.0);
+        let mean = b.iter().sum::<f64>() / b.len() as f64;
+        for (f, &w) in dense.omega.iter().enumerate() {
+            if (0.1..=2.4).contains(&w) {
+                err += (model.kernel.eval_jw(w).re - b[f]).powi(2);
+                tot += (b[f] - mean).powi(2);
+            }
+        }
+        let r2 = 1.0 - err / tot;
+        assert!(r2 > 0.99, "{}-{}: R²_B {r2:.4} on the dense grid", i + 1, k + 1);
+    }
+}
