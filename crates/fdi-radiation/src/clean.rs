@@ -327,7 +327,74 @@ pub fn detect_wild_points(data: &RadiationData, options: &CleanOptions) -> Vec<W
             }
         }
     }
+    // An irregular frequency disturbs its neighbours too, less and less with distance: a run
+    // of two or more removed samples grows while the next sample out is still off the curve
+    // that the samples beyond it predict, in A or in B.
+    grow_runs(data, &mut kept, &mut found, cap);
     found
+}
+
+/// A detected band grows by at most this many samples on each side ...
+const BAND_GROW: usize = 3;
+
+/// ... each off the cubic of the samples beyond it by more than this fraction of the cubic's
+/// value (and by 2 % of the coupling's range).
+const BAND_GROW_FRACTION: f64 = 0.1;
+
+/// The growth of runs of removed samples (see [`detect_wild_points`]).
+fn grow_runs(data: &RadiationData, kept: &mut [bool], found: &mut Vec<WildPoint>, cap: usize) {
+    let omega = data.omega();
+    let n = omega.len();
+    let quantities = [data.added_mass(), data.damping()];
+    let ranges: Vec<f64> = quantities
+        .iter()
+        .map(|x| {
+            let (lo, hi) = kept_range(x);
+            hi - lo
+        })
+        .collect();
+    let mut j = 0;
+    while j < n {
+        if kept[j] {
+            j += 1;
+            continue;
+        }
+        let first = j;
+        while j < n && !kept[j] {
+            j += 1;
+        }
+        let last = j - 1;
+        if last == first {
+            continue;
+        }
+        let reason = found.iter().find(|w| w.index == first).map(|w| w.reason);
+        let Some(reason) = reason else { continue };
+        for step in [-1isize, 1] {
+            let mut edge = if step < 0 { first } else { last };
+            for _ in 0..BAND_GROW {
+                let Some(m) = edge.checked_add_signed(step).filter(|&m| m < n && kept[m]) else {
+                    break;
+                };
+                if found.len() >= cap || m == 0 || m + 1 == n {
+                    break;
+                }
+                let excluded: Vec<bool> = kept.iter().map(|k| !k).collect();
+                let off = quantities.iter().zip(&ranges).any(|(x, &range)| {
+                    predict(omega, x, &excluded, m).is_some_and(|expected| {
+                        let dev = (x[m] - expected).abs();
+                        dev > BAND_GROW_FRACTION * expected.abs() && dev > 0.02 * range
+                    })
+                });
+                if !off {
+                    break;
+                }
+                kept[m] = false;
+                found.push(WildPoint { index: m, omega: omega[m], reason });
+                edge = m;
+            }
+        }
+        j = last + 1 + BAND_GROW;
+    }
 }
 
 fn kept_range(x: &[f64]) -> (f64, f64) {

@@ -98,6 +98,10 @@ pub(crate) struct CouplingReport {
     pub(crate) k_t_rel_diff: f64,
     /// Poles of the model (re, im) in rad/s.
     pub(crate) poles: Vec<(f64, f64)>,
+    /// `pass`, `warn` or `fail`; empty when not judged.
+    pub(crate) verdict: String,
+    /// The reasons for the verdict: (severity, message).
+    pub(crate) concerns: Vec<(String, String)>,
 }
 
 /// Anchor ids of the couplings, unique even if a coupling appears twice.

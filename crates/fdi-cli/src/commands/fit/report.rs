@@ -26,6 +26,12 @@ pub(super) fn view(
                 i: m.i,
                 k: m.k,
                 order: m.order,
+                verdict: m.verdict.clone().unwrap_or_default(),
+                concerns: m
+                    .concerns
+                    .iter()
+                    .map(|c| (c.severity.clone(), c.message.clone()))
+                    .collect(),
                 method: m.method.clone(),
                 a_inf: m.ainf,
                 a_inf_estimated: m.ainf_estimated,

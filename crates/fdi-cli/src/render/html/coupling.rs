@@ -24,6 +24,18 @@ pub(super) fn coupling_section(
         c.k
     );
     facts(out, c, threshold);
+    if !c.verdict.is_empty() {
+        let _ = write!(
+            out,
+            "<p class=\"verdict {}\">verdict: <b>{}</b>",
+            super::summary::verdict_class(&c.verdict),
+            escape(&c.verdict)
+        );
+        for (severity, message) in &c.concerns {
+            let _ = write!(out, "<br>{}: {}", escape(severity), escape(message));
+        }
+        out.push_str("</p>\n");
+    }
     out.push_str("<div class=\"panels\">\n");
     for panel in plots::frequency_panels(c, plot_id) {
         out.push_str(&svg::render(&panel));

@@ -18,7 +18,7 @@ pub(super) fn summary_section(out: &mut String, data: &ReportData, ids: &[String
     out.push_str(
         "<table class=\"summary\"><thead><tr><th class=\"l\">coupling i-k</th><th>order</th><th class=\"l\">method</th>\
          <th>R\u{b2}_A</th><th>R\u{b2}_B</th><th>stable</th><th>passive</th><th>A\u{221e}</th>\
-         <th class=\"l\">A\u{221e} source</th><th>points dropped</th></tr></thead><tbody>\n",
+         <th class=\"l\">A\u{221e} source</th><th>points dropped</th><th>verdict</th></tr></thead><tbody>\n",
     );
     for (c, id) in data.couplings.iter().zip(ids) {
         let n_total = c.omega.len() + c.dropped.len();
@@ -27,16 +27,28 @@ pub(super) fn summary_section(out: &mut String, data: &ReportData, ids: &[String
         let _ = writeln!(
             out,
             "<tr><td class=\"l\"><a href=\"#{id}\">{i}-{k}</a></td><td>{order}</td><td class=\"l\">{method}</td>\
-             {r2a}{r2b}{stable}{passive}<td>{a_inf}</td><td class=\"l\">{a_src}</td><td>{nd} of {n_total}</td></tr>",
+             {r2a}{r2b}{stable}{passive}<td>{a_inf}</td><td class=\"l\">{a_src}</td><td>{nd} of {n_total}</td>\
+             <td class=\"{vclass}\">{verdict}</td></tr>",
             id = escape(id),
             i = c.i,
             k = c.k,
             order = c.order,
             method = escape(&c.method),
             nd = c.dropped.len(),
+            vclass = verdict_class(&c.verdict),
+            verdict = escape(&c.verdict),
         );
     }
     out.push_str("</tbody></table></section>\n");
+}
+
+/// CSS class of a verdict cell.
+pub(super) fn verdict_class(verdict: &str) -> &'static str {
+    match verdict {
+        "pass" => "good",
+        "fail" => "poor",
+        _ => "muted",
+    }
 }
 
 /// The options used and the notes, when there are any.
