@@ -17,12 +17,38 @@ import sys
 
 
 def fdi_fits(fdi, fpso, couplings, order):
-    """fdi's model file for every coupling at one fixed order (A∞ given, passivity checked)."""
-    args = [fdi, "fit", fpso, "--json", "--couplings", ",".join(f"{i}-{k}" for i, k in couplings)]
+    """fdi's model file for every coupling at one fixed order, on every sample as the peers
+    (A∞ given, no cleaning, passivity checked). Exit code 3 (some verdict `fail`) is expected
+    at low orders."""
+    args = [fdi, "fit", fpso, "--json", "--no-clean", "--passivity", "check",
+            "--couplings", ",".join(f"{i}-{k}" for i, k in couplings)]
     for i, k in couplings:
         args += ["--order", f"{i}-{k}={order}"]
-    out = subprocess.run(args, check=True, capture_output=True, text=True).stdout
-    return {(c["i"], c["k"]): c for c in json.loads(out)["couplings"]}
+    run = subprocess.run(args, capture_output=True, text=True)
+    if run.returncode not in (0, 3):
+        sys.exit(f"fdi fit failed ({run.returncode}): {run.stderr}")
+    return {(c["i"], c["k"]): c for c in json.loads(run.stdout)["couplings"]}
+
+
+def admissible(poles, omega):
+    """fdi's pole admissibility rule (docs/trust.md), from the poles and the sample grid."""
+    d = [b - a for a, b in zip(omega, omega[1:])]
+    for re, im in poles:
+        wn = (re * re + im * im) ** 0.5
+        zeta = 1.0 if im == 0 else -re / wn
+        if re >= 0:
+            return False
+        if wn < omega[0] or wn > omega[-1]:
+            need = 0.3
+        else:
+            j = min(max(i for i, w in enumerate(omega) if w <= wn), len(d) - 1)
+            around = sorted(d[m] for m in range(max(j - 4, 0), min(j + 5, len(d))) if m != j)
+            gap = around and d[j] > 3 * around[len(around) // 2]
+            need = min(d[j] / (2 * wn), 1.0)
+            need = max(need, 0.3) if gap else need
+        if zeta < need * (1 - 1e-6):
+            return False
+    return True
 
 
 def main():
@@ -52,8 +78,10 @@ def main():
                 best[f["order"]] = f
         vf[(c["i"], c["j"])] = best
     couplings = sorted(toolbox)
+    demo = json.load(open(f"{a.data}/mss-fpso-demo/fpso.json"))
+    omega = demo["freqs"][1:]  # the 58 frequencies every peer fitted (w = 0 dropped)
     rows, fails = [], []
-    stats = {"n": 0, "ge_toolbox": 0, "ge_skrf": 0, "n_skrf": 0, "fdi_stable": 0,
+    stats = {"fdi_admissible": 0, "vf_admissible": 0, "n": 0, "ge_toolbox": 0, "ge_skrf": 0, "n_skrf": 0, "fdi_stable": 0,
              "tb_stable": 0, "diag": 0, "fdi_passive": 0, "tb_passive": 0, "vf_passive": 0}
     for n in range(lo, hi + 1):
         fits = fdi_fits(a.fdi, f"{a.data}/wamit-fpso/fpso.1", couplings, n)
@@ -66,6 +94,7 @@ def main():
             vfr = min(v["R2A"], v["R2B"]) if v else None
             stats["n"] += 1
             stats["fdi_stable"] += f["stable"]
+            stats["fdi_admissible"] += admissible(f["poles"], omega)
             if t:
                 stats["tb_stable"] += t["stable"]
                 stats["ge_toolbox"] += ours >= theirs - 1e-4
@@ -74,6 +103,7 @@ def main():
             if v:
                 stats["n_skrf"] += 1
                 stats["ge_skrf"] += ours >= vfr - 1e-4
+                stats["vf_admissible"] += admissible(list(zip(v["poles_re"], v["poles_im"])), omega)
             if i == k:
                 stats["diag"] += 1
                 stats["fdi_passive"] += f["passive"] is True
@@ -92,7 +122,9 @@ def main():
           f">= scikit-rf in {s['ge_skrf']} of {s['n_skrf']} (within 1e-4); "
           f"stable: fdi {s['fdi_stable']}, toolbox {s['tb_stable']}; "
           f"diagonal fits passive: fdi {s['fdi_passive']}, toolbox {s['tb_passive']}, "
-          f"scikit-rf {s['vf_passive']} of {s['diag']}")
+          f"scikit-rf {s['vf_passive']} of {s['diag']}; "
+          f"admissible poles: fdi {s['fdi_admissible']} of {s['n']}, "
+          f"scikit-rf {s['vf_admissible']} of {s['n_skrf']}")
     if fails:
         print("worse than a stable toolbox fit at the same order:\n  " + "\n  ".join(fails))
     bad = (a.check and fails) or s["fdi_stable"] < s["n"] or s["ge_toolbox"] < a.at_least

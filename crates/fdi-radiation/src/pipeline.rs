@@ -594,7 +594,7 @@ pub fn run_with_progress(
         notes.push(Note::NotPassive { couplings: not_passive });
     }
     jobs.sort_by_key(|j| (j.i, j.k));
-    for job in &mut jobs {
+    let judge = |job: &mut CouplingJob| {
         if let Some(model) = matrix.model(job.i, job.k) {
             let max_order = job.fixed_order.unwrap_or(plan.options.max_order);
             job.assessment = Some(verdict::assess(
@@ -607,6 +607,12 @@ pub fn run_with_progress(
                 max_order,
             ));
         }
+    };
+    if plan.parallel {
+        use rayon::prelude::*;
+        jobs.par_iter_mut().for_each(judge);
+    } else {
+        jobs.iter_mut().for_each(judge);
     }
     Ok(Identification {
         matrix,

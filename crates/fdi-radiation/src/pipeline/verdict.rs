@@ -266,8 +266,9 @@ pub(crate) fn assess(
     }
     let impulse_error = match RadiationData::new(pick(w), ak.clone(), bk.clone()) {
         Ok(kept) => {
-            compare_impulse(&kept, model, &default_time_grid(model), Tail::Model(&model.kernel))
-                .normalized_difference
+            // Every fourth time of the report's grid: the same span, a quarter of the cost.
+            let t: Vec<f64> = default_time_grid(model).into_iter().step_by(4).collect();
+            compare_impulse(&kept, model, &t, Tail::Model(&model.kernel)).normalized_difference
         }
         Err(_) => f64::NAN,
     };
