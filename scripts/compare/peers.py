@@ -42,10 +42,7 @@ def admissible(poles, omega):
             need = 0.3
         else:
             j = min(max(i for i, w in enumerate(omega) if w <= wn), len(d) - 1)
-            around = sorted(d[m] for m in range(max(j - 4, 0), min(j + 5, len(d))) if m != j)
-            gap = around and d[j] > 3 * around[len(around) // 2]
             need = min(d[j] / (2 * wn), 1.0)
-            need = max(need, 0.3) if gap else need
         if zeta < need * (1 - 1e-6):
             return False
     return True

@@ -11,9 +11,12 @@
 //! **The rule.** With `ω₁ < … < ω_N` the frequencies the coupling is fitted to:
 //! - inside the band, in an interval `[ωⱼ, ωⱼ₊₁]` of width `Δ`, a pole is admissible when
 //!   `2ζωₙ ≥ Δ` ([`ZETA_MARGIN`] leaves room for rounding when a pole is put on the bound);
-//! - in a **gap**, an interval wider than [`GAP_FACTOR`] times the median of its neighbouring
-//!   intervals, or **outside the band** (`ωₙ < ω₁` or `ωₙ > ω_N`), the data say nothing about
-//!   a resonance, so a pole must also be well damped: `ζ ≥` [`ZETA_UNRESOLVED`];
+//! - in a **gap** (an interval wider than [`GAP_FACTOR`] times the median of its neighbouring
+//!   intervals) the same rule holds with the gap's width, which makes a pole there as damped as
+//!   the gap is wide: a resonance must span the gap. (A fixed floor would also hit the holes
+//!   that cleaning leaves, where the samples around still pin a moderately damped resonance.)
+//! - **outside the band** (`ωₙ < ω₁` or `ωₙ > ω_N`) the data say nothing about a resonance, so
+//!   a pole must be well damped: `ζ ≥` [`ZETA_UNRESOLVED`];
 //! - real poles (`ζ = 1`) are always admissible.
 //!
 //! The drivers enforce the rule on every candidate: a pole that breaks it keeps its natural
@@ -27,8 +30,7 @@ use num_complex::Complex64;
 /// An interval wider than this many times the median of the intervals around it is a gap.
 pub const GAP_FACTOR: f64 = 3.0;
 
-/// The smallest damping ratio of a pole the data cannot resolve (in a gap or outside the
-/// band). A resonance with `ζ = 0.3` has a peak 1.7 times its static response and its impulse
+/// The smallest damping ratio of a pole outside the band, where the data cannot resolve it. A resonance with `ζ = 0.3` has a peak 1.7 times its static response and its impulse
 /// response decays by a factor 6.6 per cycle: whatever such a pole does where there are no
 /// samples stays of the size of what the samples show.
 pub const ZETA_UNRESOLVED: f64 = 0.3;
@@ -149,7 +151,7 @@ impl Band {
         let spacing = w[j + 1] - w[j];
         let bandwidth = (spacing / (2.0 * omega_n)).min(1.0);
         if self.gap[j] {
-            (PoleLocation::InGap, spacing, bandwidth.max(ZETA_UNRESOLVED))
+            (PoleLocation::InGap, spacing, bandwidth)
         } else {
             (PoleLocation::InBand, spacing, bandwidth)
         }

@@ -281,3 +281,113 @@ fn diagnostics_follow_the_sample_sets_and_reach_beyond_the_data() {
     let mimo = d.mimo.unwrap();
     assert_eq!(mimo.omega.len(), 200);
 }
+
+#[test]
+fn couplings_without_memory_are_left_out_with_their_added_mass() {
+    // Two DOFs: a real heave-like diagonal and a diagonal whose added mass is constant and
+    // whose damping is noise (the roll of a sphere about its centre).
+    let omega = test_grid();
+    let nf = omega.len();
+    let k = passive_order_4();
+    let mut a = vec![0.0; 4 * nf];
+    let mut b = vec![0.0; 4 * nf];
+    for (l, &w) in omega.iter().enumerate() {
+        let v = k.eval_jw(w);
+        a[l] = DIAG_A_INF + v.im / w;
+        b[l] = v.re;
+        a[3 * nf + l] = 1.7;
+        b[3 * nf + l] = 1e-9 * (l as f64).sin();
+    }
+    let data = MatrixData::new(2, omega, a, b, Some(vec![DIAG_A_INF, 0.0, 0.0, 1.7])).unwrap();
+    let id = run(&data, None, &Plan::default()).unwrap();
+    assert_eq!(fitted(&id), [(0, 0)]);
+    assert!(id.notes.contains(&Note::NoMemory { couplings: vec![(1, 1)] }), "{:?}", id.notes);
+    assert!(id.left_out.contains(&LeftOut {
+        i: 1,
+        k: 1,
+        class: CouplingClass::NoMemory { added_mass: 1.7 }
+    }));
+    assert_ne!(id.verdict(), Verdict::Fail);
+}
+
+/// A random passive kernel: two or three damped resonators in parallel (each `c s/Q` with
+/// `Re ≥ 0` on the axis).
+fn random_passive(rng: &mut fdi_testkit::Rng) -> RationalFunction {
+    use crate::Polynomial;
+    let n = 2 + (rng.uniform() * 2.0) as usize;
+    let terms: Vec<(f64, Polynomial)> = (0..n)
+        .map(|_| {
+            let (wn, zeta) = (rng.range(0.3, 2.0), rng.range(0.15, 0.6));
+            (rng.range(0.5, 2.0) * 1e5, Polynomial::new(vec![wn * wn, 2.0 * zeta * wn, 1.0]))
+        })
+        .collect();
+    let den = terms.iter().fold(Polynomial::constant(1.0), |d, (_, q)| &d * q);
+    let mut num = Polynomial::zero();
+    for (j, (c, _)) in terms.iter().enumerate() {
+        let others = terms
+            .iter()
+            .enumerate()
+            .filter(|&(m, _)| m != j)
+            .fold(Polynomial::constant(1.0), |d, (_, (_, q))| &d * q);
+        num = &num + &others.scale(*c).shift_up(1);
+    }
+    RationalFunction::new(num, den)
+}
+
+#[test]
+fn a_corrupted_band_does_not_pull_the_model_outside_it() {
+    let omega = fdi_testkit::log_grid(0.1, 5.0, 60);
+    let nf = omega.len();
+    let mut rng = fdi_testkit::Rng::new(20261216);
+    let mut plan = Plan::default();
+    plan.auto_clean = true;
+    // Clean data of these kernels are fitted to R² ≥ 0.9999: what is left is the band's pull.
+    plan.options.r2_threshold = 0.9999;
+    for case in 0..12 {
+        let k = random_passive(&mut rng);
+        let start = 15 + (rng.uniform() * 30.0) as usize;
+        let band = start..start + 3;
+        let bmax = omega.iter().map(|&w| k.eval_jw(w).re).fold(0.0, f64::max);
+        let fit = |corrupt: bool| {
+            let (mut a, mut b) = (vec![0.0; nf], vec![0.0; nf]);
+            for (l, &w) in omega.iter().enumerate() {
+                let v = k.eval_jw(w);
+                a[l] = DIAG_A_INF + v.im / w;
+                b[l] = v.re;
+                if corrupt && band.contains(&l) {
+                    // An irregular frequency: damping off by half its peak, added mass by 20 %.
+                    b[l] += 0.5 * bmax;
+                    a[l] *= 1.2;
+                }
+            }
+            let data = MatrixData::new(1, omega.clone(), a, b, Some(vec![DIAG_A_INF])).unwrap();
+            run(&data, None, &plan).unwrap()
+        };
+        let (clean, dirty) = (fit(false), fit(true));
+        let removed: Vec<usize> =
+            dirty.job(0, 0).unwrap().samples.removed.iter().map(|r| r.0).collect();
+        assert!(
+            band.clone().all(|l| removed.contains(&l)),
+            "case {case}: {removed:?} misses {band:?}"
+        );
+        // The largest error against the true kernel at the samples and between them, relative
+        // to max |K|.
+        let kmax = omega.iter().map(|&w| k.eval_jw(w).norm()).fold(0.0, f64::max);
+        // Outside the samples cleaning removed (the band and the neighbours it took with it),
+        // one sample of margin on each side.
+        let (lo, hi) = (removed[0], removed[removed.len() - 1]);
+        let worst = |id: &Identification| {
+            let m = id.matrix.model(0, 0).expect("fitted");
+            (0..nf - 1)
+                .filter(|&l| l + 2 < lo || l > hi + 1)
+                .flat_map(|l| [omega[l], (omega[l] * omega[l + 1]).sqrt()])
+                .map(|w| (m.kernel.eval_jw(w) - k.eval_jw(w)).norm() / kmax)
+                .fold(0.0, f64::max)
+        };
+        let (e_clean, e_dirty) = (worst(&clean), worst(&dirty));
+        assert!(
+            e_dirty <= 1.5 * e_clean + 3e-2,
+            "case {case}: |ΔK| {e_dirty:.3e} of max |K| with the band, {e_clean:.3e} without"
+        );
+    }
+}

@@ -175,3 +175,40 @@ fn without_frequencies_every_declared_coupling_is_noise() {
     assert_eq!((s.a, s.b, s.a_inf), (None, None, None));
     assert!(s.negative_damping.is_empty() && s.wild_points.is_empty());
 }
+
+#[test]
+fn no_memory_is_damping_negligible_against_omega_times_added_mass() {
+    let omega = [0.5, 1.0, 1.5, 2.0];
+    // The roll of a sphere: a constant added mass, damping at solver noise.
+    let a = [1.7, 1.7, 1.7, 1.7];
+    assert!(no_memory(&omega, &a, &[1e-9, -2e-9, 3e-9, 1e-9]));
+    // A real kernel: |B| comparable with ω|A − A∞|.
+    assert!(!no_memory(&omega, &a, &[0.1, 0.3, 0.2, 0.1]));
+    // At the threshold: 1e-3 of max ω|A| = 3.4e-3.
+    assert!(no_memory(&omega, &a, &[3.3e-3, 0.0, 0.0, 0.0]));
+    assert!(!no_memory(&omega, &a, &[3.5e-3, 0.0, 0.0, 0.0]));
+    // All zero is not "no memory" (it is a zero coupling).
+    assert!(!no_memory(&omega, &[0.0; 4], &[0.0; 4]));
+}
+
+#[test]
+fn a_non_physical_band_is_three_consecutive_negative_samples_beyond_one_percent() {
+    let omega: Vec<f64> = (1..=10).map(|l| 0.2 * l as f64).collect();
+    let mut b = vec![100.0; 10];
+    // An isolated wild point, however deep, is not a band.
+    b[2] = -50.0;
+    assert_eq!(non_physical_band(&omega, &b), None);
+    // Three consecutive samples at -0.5 % are solver noise.
+    b[2] = 100.0;
+    b[5..8].copy_from_slice(&[-0.3, -0.5, -0.2]);
+    assert_eq!(non_physical_band(&omega, &b), None);
+    // One of them at -2 %: a band, named.
+    b[6] = -2.0;
+    let band = non_physical_band(&omega, &b).expect("a band");
+    assert_eq!((band.samples, band.worst, band.max), (3, -2.0, 100.0));
+    assert!((band.lo - 1.2).abs() < 1e-12 && (band.hi - 1.6).abs() < 1e-12);
+    assert_eq!(
+        band.to_string(),
+        "damping negative at 1.2000-1.6000 rad/s (3 samples), down to -2.0000e0 = -2.0 % of the largest"
+    );
+}
