@@ -154,6 +154,14 @@ fn the_lid_free_cylinder_is_cleaned_where_it_can_be_and_refused_where_it_cannot(
         other => panic!("3-3: {other:?}"),
     }
     assert_eq!(id.verdict(), Verdict::Fail);
+    // Leaving the band out of the range, as the note suggests, makes heave fittable.
+    let db = fdi_io::capytaine::read(&fixture("nolid_cylinder.nc")).expect("data");
+    let config = FitConfig { wmax: Some(2.5), ..FitConfig::default() };
+    let plan = config.to_plan(db.n_dofs()).expect("plan");
+    let data = db.to_matrix_data().expect("radiation data");
+    let below = pipeline::run(&data, Some(&db.has_data), &plan).expect("fit");
+    let heave = below.job(2, 2).and_then(|j| j.assessment.as_ref()).expect("heave fitted");
+    assert_eq!(heave.verdict, Verdict::Pass, "{:?}", heave.concerns);
     // Surge, sway, roll and pitch: the irregular frequency at 2.18-2.20 rad/s disturbs its
     // neighbours too (roll -27 % at 2.16, +21 % at 2.22); cleaning removes the band and the
     // worst neighbours, and at the band the model is within 12 % of the lid solution (measured:

@@ -503,7 +503,12 @@ pub fn run_with_progress(
                     memoryless.push((i, k));
                     left_out.push(LeftOut { i, k, class: CouplingClass::NoMemory { added_mass } });
                 } else if let Some(band) = (i == k)
-                    .then(|| survey::non_physical_band(w, b))
+                    .then(|| {
+                        // Within the plan's frequency range: a band left out is no objection.
+                        let lo = w.partition_point(|&x| plan.wmin.is_some_and(|m| x < m));
+                        let hi = w.partition_point(|&x| plan.wmax.is_none_or(|m| x <= m));
+                        survey::non_physical_band(&w[lo..hi.max(lo)], &b[lo..hi.max(lo)])
+                    })
                     .flatten()
                     .filter(|band| !(plan.auto_clean && irregular(w, a, b, band)))
                 {

@@ -44,7 +44,7 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
             names(couplings)
         ),
         Note::NonPhysical { i, k, band } => format!(
-            "coupling {}-{} of {file} is not physical and was NOT fitted: {band}; name it in --couplings to fit it anyway",
+            "coupling {}-{} of {file} is not physical and was NOT fitted: {band}; leave the band out with --wmin/--wmax, or name the coupling in --couplings to fit it anyway",
             i + 1,
             k + 1
         ),

@@ -292,7 +292,13 @@ pub(crate) fn assess(
         concerns.push(Concern::NotPassive { bands: p.negative_bands.clone() });
     }
     if i == k
-        && let Some(band) = crate::survey::non_physical_band(w, b)
+        && let Some(band) = {
+            let r: Vec<usize> = (0..w.len())
+                .filter(|&f| samples.range.is_none_or(|(lo, hi)| w[f] >= lo && w[f] <= hi))
+                .collect();
+            let pick_r = |v: &[f64]| r.iter().map(|&f| v[f]).collect::<Vec<f64>>();
+            crate::survey::non_physical_band(&pick_r(w), &pick_r(b))
+        }
     {
         concerns.push(Concern::NonPhysicalData(band));
     }
