@@ -14,17 +14,18 @@ fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("data/dirty").join(name)
 }
 
-/// Reads `path` and runs the pipeline with `fdi fit`'s defaults (plus `couplings`, if given).
-fn fit(
-    path: &Path,
-    couplings: Option<&str>,
-) -> (fdi_io::HydroDatabase, MatrixData, Identification) {
+/// Reads `path` and runs the pipeline with `fdi fit`'s defaults.
+fn fit(path: &Path) -> (fdi_io::HydroDatabase, MatrixData, Identification) {
+    fit_with(path, FitConfig::default())
+}
+
+/// Reads `path` and runs the pipeline with `config`.
+fn fit_with(path: &Path, config: FitConfig) -> (fdi_io::HydroDatabase, MatrixData, Identification) {
     let db = fdi_io::read(path, &fdi_io::ReadOptions::default())
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .database;
     let data = db.to_matrix_data().expect("radiation data");
-    let config = FitConfig { couplings: couplings.map(String::from), ..FitConfig::default() };
-    let plan = config.to_plan(db.n_dofs()).expect("the default plan");
+    let plan = config.to_plan(db.n_dofs()).expect("a valid plan");
     let id = pipeline::run(&data, Some(&db.has_data), &plan)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     (db, data, id)
@@ -87,7 +88,7 @@ fn every_fixture_gives_admissible_stable_passive_models() {
         "axisymmetric_float.nc",
         "coarse_gap.nc",
     ] {
-        let (_, _, id) = fit(&fixture(name), None);
+        let (_, _, id) = fit(&fixture(name));
         assert!(!id.matrix.couplings.is_empty(), "{name}: nothing fitted");
         assert_trustworthy(name, &id);
     }
@@ -108,7 +109,7 @@ fn the_shared_real_files_pass_or_warn_with_high_r2() {
         if !path.exists() {
             return;
         }
-        let (_, _, id) = fit(&path, None);
+        let (_, _, id) = fit(&path);
         assert_trustworthy(f, &id);
         assert_ne!(id.verdict(), Verdict::Fail, "{f}");
         for c in &id.matrix.couplings {
@@ -130,7 +131,7 @@ fn the_shared_real_files_pass_or_warn_with_high_r2() {
 
 #[test]
 fn axisymmetric_float_yaw_and_symmetry_noise_are_not_fitted() {
-    let (_, _, id) = fit(&fixture("axisymmetric_float.nc"), None);
+    let (_, _, id) = fit(&fixture("axisymmetric_float.nc"));
     // Yaw is 1e-26 of surge; heave-sway and heave-roll are mesh noise (2.4e-3 of their pair).
     for (i, k) in [(5, 5), (2, 1), (2, 3), (1, 2), (3, 2)] {
         assert_eq!(left_out(&id, i, k), Some(CouplingClass::SolverNoise), "{}-{}", i + 1, k + 1);
@@ -143,7 +144,7 @@ fn axisymmetric_float_yaw_and_symmetry_noise_are_not_fitted() {
 
 #[test]
 fn the_lid_free_cylinder_is_cleaned_where_it_can_be_and_refused_where_it_cannot() {
-    let (_, _, id) = fit(&fixture("nolid_cylinder.nc"), None);
+    let (_, _, id) = fit(&fixture("nolid_cylinder.nc"));
     // Heave damping is negative over 2.56-2.66 rad/s (an irregular frequency, -3.3 % of its
     // peak): refused, the band named, and the run fails.
     match left_out(&id, 2, 2) {
@@ -155,11 +156,8 @@ fn the_lid_free_cylinder_is_cleaned_where_it_can_be_and_refused_where_it_cannot(
     }
     assert_eq!(id.verdict(), Verdict::Fail);
     // Leaving the band out of the range, as the note suggests, makes heave fittable.
-    let db = fdi_io::capytaine::read(&fixture("nolid_cylinder.nc")).expect("data");
     let config = FitConfig { wmax: Some(2.5), ..FitConfig::default() };
-    let plan = config.to_plan(db.n_dofs()).expect("plan");
-    let data = db.to_matrix_data().expect("radiation data");
-    let below = pipeline::run(&data, Some(&db.has_data), &plan).expect("fit");
+    let (_, _, below) = fit_with(&fixture("nolid_cylinder.nc"), config);
     let heave = below.job(2, 2).and_then(|j| j.assessment.as_ref()).expect("heave fitted");
     assert_eq!(heave.verdict, Verdict::Pass, "{:?}", heave.concerns);
     // Surge, sway, roll and pitch: the irregular frequency at 2.18-2.20 rad/s disturbs its
@@ -196,7 +194,7 @@ fn the_lid_free_cylinder_is_cleaned_where_it_can_be_and_refused_where_it_cannot(
 
 #[test]
 fn two_body_device_refuses_negative_damping_and_fails_loudly() {
-    let (_, _, id) = fit(&fixture("two_body_wec.nc"), None);
+    let (_, _, id) = fit(&fixture("two_body_wec.nc"));
     let refused: Vec<(usize, usize)> = id
         .left_out
         .iter()
@@ -217,7 +215,7 @@ fn two_body_device_refuses_negative_damping_and_fails_loudly() {
 
 #[test]
 fn a_gap_in_the_grid_is_flagged_and_the_models_hold_against_the_dense_run() {
-    let (_, _, id) = fit(&fixture("coarse_gap.nc"), None);
+    let (_, _, id) = fit(&fixture("coarse_gap.nc"));
     // coarse_gap.nc is demo.nc's hull at 0.1..0.5 and 1.2..2.4 rad/s: demo.nc is the truth.
     let dense = fdi_io::capytaine::read(
         &Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/fdi-cli/demo/demo.nc"),

@@ -150,11 +150,8 @@ impl Band {
         let j = w.partition_point(|&x| x <= omega_n).clamp(1, n - 1) - 1;
         let spacing = w[j + 1] - w[j];
         let bandwidth = (spacing / (2.0 * omega_n)).min(1.0);
-        if self.gap[j] {
-            (PoleLocation::InGap, spacing, bandwidth)
-        } else {
-            (PoleLocation::InBand, spacing, bandwidth)
-        }
+        let location = if self.gap[j] { PoleLocation::InGap } else { PoleLocation::InBand };
+        (location, spacing, bandwidth)
     }
 
     /// The check of one pole.

@@ -249,7 +249,12 @@ pub(crate) fn assess(
     max_order: usize,
 ) -> Assessment {
     let (a, b, w) = (data.added_mass(i, k), data.damping(i, k), data.omega());
-    let pick = |v: &[f64]| samples.kept.iter().map(|&f| v[f]).collect::<Vec<f64>>();
+    let at = |idx: &[usize], v: &[f64]| idx.iter().map(|&f| v[f]).collect::<Vec<f64>>();
+    let pick = |v: &[f64]| at(&samples.kept, v);
+    // The data's own samples in the range, removed ones included.
+    let in_range: Vec<usize> = (0..w.len())
+        .filter(|&f| samples.range.is_none_or(|(lo, hi)| w[f] >= lo && w[f] <= hi))
+        .collect();
     let (ak, bk) = (pick(a), pick(b));
     let mut concerns = Vec::new();
     if model.r2_a.min(model.r2_b) < threshold {
@@ -264,7 +269,7 @@ pub(crate) fn assess(
             });
         }
     }
-    let impulse_error = match RadiationData::new(pick(w), ak.clone(), bk.clone()) {
+    let impulse_error = match RadiationData::new(pick(w), ak.clone(), bk) {
         Ok(kept) => {
             // Every fourth time of the report's grid: the same span, a quarter of the cost.
             let t: Vec<f64> = default_time_grid(model).into_iter().step_by(4).collect();
@@ -273,12 +278,7 @@ pub(crate) fn assess(
         Err(_) => f64::NAN,
     };
     // Gaps of the data's own grid in the range (removed samples do not make one).
-    let grid: Vec<f64> = w
-        .iter()
-        .copied()
-        .filter(|&x| samples.range.is_none_or(|(lo, hi)| x >= lo && x <= hi))
-        .collect();
-    let gaps = crate::admissible::Band::new(&grid).gaps();
+    let gaps = crate::admissible::Band::new(&at(&in_range, w)).gaps();
     if impulse_error > IMPULSE_WARN {
         concerns.push(Concern::ImpulseResponse { error: impulse_error, gap: !gaps.is_empty() });
     }
@@ -292,13 +292,7 @@ pub(crate) fn assess(
         concerns.push(Concern::NotPassive { bands: p.negative_bands.clone() });
     }
     if i == k
-        && let Some(band) = {
-            let r: Vec<usize> = (0..w.len())
-                .filter(|&f| samples.range.is_none_or(|(lo, hi)| w[f] >= lo && w[f] <= hi))
-                .collect();
-            let pick_r = |v: &[f64]| r.iter().map(|&f| v[f]).collect::<Vec<f64>>();
-            crate::survey::non_physical_band(&pick_r(w), &pick_r(b))
-        }
+        && let Some(band) = crate::survey::non_physical_band(&at(&in_range, w), &at(&in_range, b))
     {
         concerns.push(Concern::NonPhysicalData(band));
     }
@@ -313,10 +307,10 @@ pub(crate) fn assess(
             concerns.push(Concern::AInfOffTrend { value: model.a_inf, a_last, range: hi - lo });
         }
     }
-    let in_range = samples.kept.len() + samples.removed.len();
+    let total = samples.kept.len() + samples.removed.len();
     let removed = samples.removed.len();
-    if removed as f64 > REMOVED_WARN * in_range as f64 {
-        concerns.push(Concern::SamplesRemoved { removed, total: in_range });
+    if removed as f64 > REMOVED_WARN * total as f64 {
+        concerns.push(Concern::SamplesRemoved { removed, total });
     }
     if model.selection == crate::OrderSelection::BestAvailable && model.order >= max_order {
         concerns.push(Concern::OrderAtLimit { order: model.order });
