@@ -69,6 +69,7 @@ pub(crate) fn fit(args: &FitArgs) -> anyhow::Result<FitSettings> {
         config.orders.insert(c.trim().to_string(), n);
     }
     config.drop.extend(args.drops.iter().cloned());
+    config.check().map_err(config_error)?;
     let outputs = Outputs {
         model: args.output.clone(),
         report: args.report.clone(),
@@ -80,8 +81,8 @@ pub(crate) fn fit(args: &FitArgs) -> anyhow::Result<FitSettings> {
     Ok(FitSettings { config, outputs })
 }
 
-/// The reader options of `inspect` and `convert`.
-pub(crate) fn read_options(args: &ReadArgs) -> ReadOptions {
+/// The reader options of `inspect` and `convert`; a value outside its domain is a usage error.
+pub(crate) fn read_options(args: &ReadArgs) -> anyhow::Result<ReadOptions> {
     let config = FitConfig {
         format: args.format.and_then(|f| f.0),
         rho: args.rho,
@@ -89,7 +90,8 @@ pub(crate) fn read_options(args: &ReadArgs) -> ReadOptions {
         speed: args.speed,
         ..FitConfig::default()
     };
-    config.read_options()
+    config.check().map_err(config_error)?;
+    Ok(config.read_options())
 }
 
 fn set<T>(slot: &mut Option<T>, value: Option<T>) {

@@ -105,6 +105,9 @@ pub enum ConfigError {
     /// The configuration file does not exist.
     #[error("{}: no such file", .0.display())]
     Missing(PathBuf),
+    /// The configuration path is a directory.
+    #[error("{}: is a directory, not a configuration file", .0.display())]
+    Directory(PathBuf),
     /// The TOML text does not parse or has unknown keys.
     #[error("{}: {message}", path.display())]
     Toml {
@@ -143,8 +146,10 @@ pub enum ConfigError {
     /// A drop is not `i-k@omega` or `*@omega`.
     #[error("invalid --drop `{0}`: expected `i-k@omega` or `*@omega`")]
     InvalidDrop(String),
-    /// A drop's frequency is not a number.
-    #[error("invalid --drop `{drop}`: `{omega}` is not a frequency")]
+    /// A drop's frequency is not a finite positive number.
+    #[error(
+        "invalid --drop `{drop}`: `{omega}` is not a frequency (expected a finite number > 0 rad/s)"
+    )]
     InvalidDropFrequency {
         /// The drop as written.
         drop: String,
@@ -154,6 +159,26 @@ pub enum ConfigError {
     /// The largest order is below the smallest radiation model.
     #[error("--max-order {0}: the smallest radiation model has order 2")]
     MaxOrder(usize),
+    /// An order is above the largest the drivers fit ([`fdi_radiation::MAX_ORDER`]).
+    #[error("{what}: the largest order fdi fits is {max}")]
+    OrderTooHigh {
+        /// The option as the user spelled it (`--max-order 1000`, `--order 3-3=99`).
+        what: String,
+        /// The order asked.
+        order: usize,
+        /// The largest order.
+        max: usize,
+    },
+    /// A number is outside its domain (NaN, infinite, negative, zero where it must be positive).
+    #[error("{what} {value}: expected {expected}")]
+    Value {
+        /// The option as the user spelled it (`--rho`, `[coupling."3-3"] wmin`).
+        what: String,
+        /// The value given.
+        value: f64,
+        /// What the value must be.
+        expected: &'static str,
+    },
     /// The R² threshold is not in (0, 1].
     #[error("--r2 {0}: expected a threshold in (0, 1]")]
     R2(f64),
@@ -165,11 +190,14 @@ impl FitConfig {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::Missing`], [`ConfigError::Toml`], [`ConfigError::Read`] or
-    /// [`ConfigError::NotAConfig`].
+    /// [`ConfigError::Missing`], [`ConfigError::Directory`], [`ConfigError::Toml`],
+    /// [`ConfigError::Read`] or [`ConfigError::NotAConfig`].
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         if !path.exists() {
             return Err(ConfigError::Missing(path.to_path_buf()));
+        }
+        if path.is_dir() {
+            return Err(ConfigError::Directory(path.to_path_buf()));
         }
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
         if matches!(ext.as_deref(), Some("json" | "msgpack" | "mpk")) {
@@ -184,6 +212,71 @@ impl FitConfig {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().to_string(),
         })
+    }
+
+    /// Checks every number of the configuration against its domain, without the data: ρ and
+    /// ULEN finite and positive, the speed finite, frequency bounds finite and non-negative with
+    /// `wmin < wmax`, drop frequencies finite and positive, orders at most
+    /// [`fdi_radiation::MAX_ORDER`] and `r2` in (0, 1]. [`FitConfig::to_plan`] calls it; a front
+    /// end calls it before reading any data, so that a wrong option is reported first.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::Value`], [`ConfigError::OrderTooHigh`], [`ConfigError::MaxOrder`],
+    /// [`ConfigError::R2`] or [`ConfigError::InvalidOrder`], naming the option.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        const POSITIVE: &str = "a finite positive number";
+        const FINITE: &str = "a finite number";
+        const FREQUENCY: &str = "a finite frequency >= 0 rad/s";
+        let value = |what: &str, value: f64, expected| ConfigError::Value {
+            what: what.to_string(),
+            value,
+            expected,
+        };
+        let check = |what: &str, v: Option<f64>, ok: fn(f64) -> bool, expected| match v {
+            Some(x) if !ok(x) => Err(value(what, x, expected)),
+            _ => Ok(()),
+        };
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let frequency = |x: f64| x.is_finite() && x >= 0.0;
+        check("--rho", self.rho, positive, POSITIVE)?;
+        check("--ulen", self.ulen, positive, POSITIVE)?;
+        check("--speed", self.speed, f64::is_finite, FINITE)?;
+        check_range("--wmin", self.wmin, "--wmax", self.wmax, frequency, FREQUENCY)?;
+        if let Some(m) = self.max_order {
+            if m < 2 {
+                return Err(ConfigError::MaxOrder(m));
+            }
+            check_order(format!("--max-order {m}"), m)?;
+        }
+        if let Some(r2) = self.r2 {
+            if !(r2 > 0.0 && r2 <= 1.0) {
+                return Err(ConfigError::R2(r2));
+            }
+        }
+        for (c, &order) in &self.orders {
+            if order < 2 {
+                return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
+            }
+            check_order(format!("--order {c}={order}"), order)?;
+        }
+        for (c, cc) in &self.coupling {
+            let key = |k: &str| format!("[coupling.\"{c}\"] {k}");
+            check_range(&key("wmin"), cc.wmin, &key("wmax"), cc.wmax, frequency, FREQUENCY)?;
+            if let Some(order) = cc.order {
+                if order < 2 {
+                    return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
+                }
+                check_order(format!("{} = {order}", key("order")), order)?;
+            }
+            for &w in &cc.drop {
+                check(&key("drop"), Some(w), positive, "a finite frequency > 0 rad/s")?;
+            }
+        }
+        for d in &self.drop {
+            drop_frequency(d)?;
+        }
+        Ok(())
     }
 
     /// The reader options of this configuration.
@@ -204,6 +297,7 @@ impl FitConfig {
     /// [`ConfigError`] for a coupling name that does not parse or is out of range, an order
     /// below 2, a drop that does not parse, `max_order` below 2 or `r2` outside (0, 1].
     pub fn to_plan(&self, n_dofs: usize) -> Result<Plan, ConfigError> {
+        self.check()?;
         let mut plan = Plan::default();
         plan.selection = match self.couplings.as_deref().unwrap_or("all").trim() {
             "all" => Selection::All,
@@ -259,11 +353,7 @@ impl FitConfig {
             });
         }
         for d in &self.drop {
-            let (c, w) = d.split_once('@').ok_or_else(|| ConfigError::InvalidDrop(d.clone()))?;
-            let omega: f64 = w.trim().parse().map_err(|_| ConfigError::InvalidDropFrequency {
-                drop: d.clone(),
-                omega: w.to_string(),
-            })?;
+            let (c, omega) = drop_frequency(d)?;
             let coupling =
                 if c.trim() == "*" { None } else { Some(parse_coupling(c.trim(), n_dofs)?) };
             plan.drops.push(DropRequest { coupling, omega, label: format!("--drop {d}") });
@@ -282,6 +372,48 @@ impl FitConfig {
             self.drop.push(format!("{}-{}@{}", i + 1, k + 1, w));
         }
         self.auto_clean = Some(false);
+    }
+}
+
+/// `lo` and `hi` each valid by `ok`, and `lo < hi` when both are given.
+fn check_range(
+    lo_name: &str,
+    lo: Option<f64>,
+    hi_name: &str,
+    hi: Option<f64>,
+    ok: fn(f64) -> bool,
+    expected: &'static str,
+) -> Result<(), ConfigError> {
+    for (what, v) in [(lo_name, lo), (hi_name, hi)] {
+        if let Some(x) = v.filter(|&x| !ok(x)) {
+            return Err(ConfigError::Value { what: what.to_string(), value: x, expected });
+        }
+    }
+    match (lo, hi) {
+        (Some(l), Some(h)) if l >= h => Err(ConfigError::Value {
+            what: hi_name.to_string(),
+            value: h,
+            expected: "a frequency above the lower bound",
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// An order within [`fdi_radiation::MAX_ORDER`].
+fn check_order(what: String, order: usize) -> Result<(), ConfigError> {
+    if order > fdi_radiation::MAX_ORDER {
+        return Err(ConfigError::OrderTooHigh { what, order, max: fdi_radiation::MAX_ORDER });
+    }
+    Ok(())
+}
+
+/// The coupling part and the frequency of a drop `i-k@omega` / `*@omega`; the frequency must be
+/// a finite positive number (`inf` and `nan` parse as floats but name no sample).
+fn drop_frequency(d: &str) -> Result<(&str, f64), ConfigError> {
+    let (c, w) = d.split_once('@').ok_or_else(|| ConfigError::InvalidDrop(d.to_string()))?;
+    match w.trim().parse::<f64>() {
+        Ok(omega) if omega.is_finite() && omega > 0.0 => Ok((c, omega)),
+        _ => Err(ConfigError::InvalidDropFrequency { drop: d.to_string(), omega: w.to_string() }),
     }
 }
 

@@ -108,7 +108,7 @@ pub use model::{
     Admissibility, EnforcementReport, MinRealPart, OrderScanEntry, OrderSelection, PassivityReport,
     RadiationModel, Reconstruction, RefinementReport, r_squared, reconstruct_kernel,
 };
-pub use options::{NaStructure, OrderRule, PassivityMode, RadiationOptions, Weighting};
+pub use options::{MAX_ORDER, NaStructure, OrderRule, PassivityMode, RadiationOptions, Weighting};
 pub use statespace::{Realization, StateSpace};
 
 #[cfg(test)]

@@ -178,7 +178,11 @@ pub struct Reconstruction {
 
 /// Coefficient of determination (eq. 23): `1 − Σ (xₖ − x̂ₖ)² / Σ (xₖ − x̄)²`.
 ///
-/// Constant data (zero total sum of squares) gives 1 for an exact fit and −∞ otherwise.
+/// Always finite for finite input. Data that barely vary (total sum of squares below 1e-12 of
+/// `Σ xₖ²`, e.g. a constant added mass at two frequencies) are measured against their
+/// magnitude instead, `1 − Σ (xₖ − x̂ₖ)² / Σ xₖ²`: against a zero variance any misfit would
+/// be −∞, which says nothing and cannot be written to a model file. All-zero data give 1 for
+/// an exact fit and 0 otherwise.
 ///
 /// # Panics
 ///
@@ -191,12 +195,14 @@ pub fn r_squared(data: &[f64], fitted: &[f64]) -> f64 {
     let mean = data.iter().sum::<f64>() / data.len() as f64;
     let ss_tot: f64 = data.iter().map(|x| (x - mean) * (x - mean)).sum();
     let ss_res: f64 = data.iter().zip(fitted).map(|(x, y)| (x - y) * (x - y)).sum();
-    if ss_tot > 0.0 {
-        1.0 - ss_res / ss_tot
+    let magnitude: f64 = data.iter().map(|x| x * x).sum();
+    let scale = if ss_tot > 1e-12 * magnitude { ss_tot } else { magnitude };
+    if scale > 0.0 {
+        1.0 - ss_res / scale
     } else if ss_res == 0.0 {
         1.0
     } else {
-        f64::NEG_INFINITY
+        0.0
     }
 }
 

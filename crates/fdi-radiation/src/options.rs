@@ -181,6 +181,14 @@ pub enum NaStructure {
     TruncatedOriginal,
 }
 
+/// The largest order any driver fits.
+///
+/// The vessels measured need at most 20 per coupling (the FPSO's largest is 20, the multibody
+/// device's 18). Above 40 the scaled denominator's coefficients span more than double precision
+/// resolves, so a higher order buys nothing but time; a larger request is refused rather than
+/// left to run for minutes.
+pub const MAX_ORDER: usize = 40;
+
 /// Options of [`identify`](crate::identify) and
 /// [`identify_estimating_a_inf`](crate::identify_estimating_a_inf).
 ///
@@ -245,7 +253,8 @@ impl RadiationOptions {
     ///
     /// # Errors
     ///
-    /// [`RadiationError::InvalidOrders`] for orders below 2 or `min_order > max_order`,
+    /// [`RadiationError::InvalidOrders`] for orders below 2 or above [`MAX_ORDER`] or
+    /// `min_order > max_order`,
     /// [`RadiationError::InvalidThreshold`] for a threshold that is NaN or above 1.
     pub fn orders(&self) -> Result<std::ops::RangeInclusive<usize>, RadiationError> {
         let bad = || RadiationError::InvalidOrders {
@@ -257,9 +266,14 @@ impl RadiationOptions {
             return Err(RadiationError::InvalidThreshold { value: self.r2_threshold });
         }
         match self.fixed_order {
-            Some(n) if n < 2 => Err(bad()),
+            Some(n) if !(2..=MAX_ORDER).contains(&n) => Err(bad()),
             Some(n) => Ok(n..=n),
-            None if self.min_order < 2 || self.min_order > self.max_order => Err(bad()),
+            None if self.min_order < 2
+                || self.min_order > self.max_order
+                || self.max_order > MAX_ORDER =>
+            {
+                Err(bad())
+            }
             None => Ok(self.min_order..=self.max_order),
         }
     }

@@ -183,6 +183,15 @@ impl Default for Plan {
     }
 }
 
+/// The largest ratio of the highest to the lowest frequency a coupling is fitted over.
+///
+/// The fitter scales frequency by the geometric mid-band ω₀, so a span of 10⁶ puts the scaled
+/// samples within 10⁻³ .. 10³ and the 40th power of the largest ([`crate::MAX_ORDER`]) near
+/// 10¹²⁰, well inside double precision. Real grids span two to five decades (0.01 .. 10 rad/s is
+/// three); a wider span means a corrupt sample (a period of 10³⁰⁰ s read as ω ≈ 6·10⁻³⁰⁰), which
+/// would otherwise break every fit numerically.
+pub const MAX_SPAN: f64 = 1e6;
+
 /// Why a sample was removed from a coupling's fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Removal {
@@ -372,12 +381,52 @@ pub enum PlanError {
         /// The nearest sample, rad/s.
         nearest: f64,
     },
+    /// No coupling has data to fit: every one is absent, zero or solver noise.
+    #[error("no coupling has radiation data to fit: {}", nothing_to_fit(*n_couplings, *declared, *noise))]
+    NothingToFit {
+        /// Couplings of the matrix, `n²`.
+        n_couplings: usize,
+        /// Couplings the data declare.
+        declared: usize,
+        /// Of those, the ones left out as zero or solver noise.
+        noise: usize,
+    },
+    /// The samples of a coupling span more decades than a fit can scale.
+    #[error(
+        "coupling {}-{}: the frequencies span {lo:.3e} .. {hi:.3e} rad/s, a ratio above {MAX_SPAN:e} that no scaling of the fit resolves; the extreme samples look corrupt (choose the band with a frequency range)",
+        i + 1,
+        k + 1
+    )]
+    FrequencySpan {
+        /// Force DOF, zero-based.
+        i: usize,
+        /// Motion DOF, zero-based.
+        k: usize,
+        /// Lowest kept frequency, rad/s.
+        lo: f64,
+        /// Highest kept frequency, rad/s.
+        hi: f64,
+    },
     /// Some couplings could not be identified (the others were).
     #[error("identification failed for {} coupling(s): {}", .0.len(), failure_list(.0))]
     Identification(Vec<CouplingFailure>),
     /// The identification could not start.
     #[error(transparent)]
     Radiation(#[from] RadiationError),
+}
+
+fn nothing_to_fit(n_couplings: usize, declared: usize, noise: usize) -> String {
+    match (declared, noise) {
+        (0, _) => format!("the data hold none of the {n_couplings} couplings"),
+        (d, z) if d == z => format!(
+            "all {d} couplings the data hold are zero or solver noise (below {:e} of their diagonals or {:e} of the largest coefficient)",
+            survey::NEGLIGIBLE_PAIR,
+            survey::NEGLIGIBLE_GLOBAL
+        ),
+        (d, z) => format!(
+            "of the {d} couplings the data hold, {z} are zero or solver noise and the others have no samples"
+        ),
+    }
 }
 
 fn failure_list(failures: &[CouplingFailure]) -> String {
@@ -518,6 +567,14 @@ pub fn run_with_progress(
                     selected.push((i, k));
                 }
             }
+            let refused = left_out.iter().any(|l| matches!(l.class, CouplingClass::NonPhysical(_)));
+            if selected.is_empty() && memoryless.is_empty() && !refused {
+                return Err(PlanError::NothingToFit {
+                    n_couplings: n * n,
+                    declared: present.iter().filter(|&&p| p).count(),
+                    noise: noisy.len(),
+                });
+            }
             if !memoryless.is_empty() {
                 notes.push(Note::NoMemory { couplings: memoryless });
             }
@@ -545,6 +602,14 @@ pub fn run_with_progress(
         AInf::Auto => data.a_inf(0, 0).is_none(),
     };
     let mut jobs = resolve_jobs(data, plan, &selected)?;
+    for job in &jobs {
+        if let (Some(&first), Some(&last)) = (job.samples.kept.first(), job.samples.kept.last()) {
+            let (lo, hi) = (data.omega()[first], data.omega()[last]);
+            if hi > MAX_SPAN * lo {
+                return Err(PlanError::FrequencySpan { i: job.i, k: job.k, lo, hi });
+            }
+        }
+    }
     if estimate && plan.a_inf == AInf::Auto {
         notes.push(Note::AInfEstimated);
     }

@@ -13,7 +13,7 @@ use crate::render::fmt::{Style::Text, sig};
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     let fdi_io::Read { database: db, reader, .. } =
-        super::read_database(&args.input, &crate::options::read_options(&args.read))?;
+        super::read_database(&args.input, &crate::options::read_options(&args.read)?)?;
     let json = fdi_io::neutral::to_json(&db)?;
     let to_stdout = args.output.as_os_str() == "-";
     let file = args.input.display();

@@ -129,7 +129,8 @@ fn write_outputs(
     Ok(())
 }
 
-/// A plan error with its exit class and, where the data are at fault, the file named.
+/// A plan error with its exit class: what the user asked that the data cannot give is a usage
+/// error, everything else a data error naming the file.
 fn plan_error(e: PlanError, file: &str) -> anyhow::Error {
     match e {
         PlanError::NoData { i, k } => {
@@ -138,8 +139,10 @@ fn plan_error(e: PlanError, file: &str) -> anyhow::Error {
         PlanError::NoAInf => anyhow!(
             "{file} has no infinite-frequency added mass (A∞); use --ainf estimate to estimate it with K(s)"
         ),
-        PlanError::NotFitted { .. } | PlanError::EmptyRange { .. } => usage(e.to_string()),
-        _ => e.into(),
+        PlanError::NotFitted { .. }
+        | PlanError::EmptyRange { .. }
+        | PlanError::NoSampleNear { .. } => usage(e.to_string()),
+        _ => anyhow!("{file}: {e}"),
     }
 }
 

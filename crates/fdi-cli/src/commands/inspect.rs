@@ -21,7 +21,7 @@ use crate::render::inspect::{
 /// Runs `fdi inspect`.
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
     let fdi_io::Read { database: db, reader, .. } =
-        super::read_database(&args.input, &crate::options::read_options(&args.read))?;
+        super::read_database(&args.input, &crate::options::read_options(&args.read)?)?;
     // A file with only the limits ω = 0 and ω = ∞ has no samples a MatrixData could hold.
     let survey = if db.omega.is_empty() {
         Survey::without_frequencies(db.n_dofs(), &db.has_data)
