@@ -75,9 +75,23 @@ pub struct FitConfig {
     /// Dropped samples, `"3-3@2.51"` or `"*@2.51"`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub drop: Vec<String>,
+    /// Samples an earlier run's cleaning removed, with its reasons (`record_cleaning`): removed
+    /// again without running the detector, so that the replay reproduces that model file.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cleaned: Vec<CleanedSample>,
     /// Per-coupling settings, keyed `"5-3"`.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub coupling: BTreeMap<String, CouplingConfig>,
+}
+
+/// A sample an earlier run's cleaning removed.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CleanedSample {
+    /// The sample, `"3-3@2.51"` (as a drop).
+    pub at: String,
+    /// Why it was removed, as that run said.
+    pub reason: String,
 }
 
 /// Settings of one coupling in a configuration file.
@@ -273,7 +287,7 @@ impl FitConfig {
                 check(&key("drop"), Some(w), positive, "a finite frequency > 0 rad/s")?;
             }
         }
-        for d in &self.drop {
+        for d in self.drop.iter().chain(self.cleaned.iter().map(|c| &c.at)) {
             drop_frequency(d)?;
         }
         Ok(())
@@ -356,20 +370,43 @@ impl FitConfig {
             let (c, omega) = drop_frequency(d)?;
             let coupling =
                 if c.trim() == "*" { None } else { Some(parse_coupling(c.trim(), n_dofs)?) };
-            plan.drops.push(DropRequest { coupling, omega, label: format!("--drop {d}") });
+            plan.drops.push(DropRequest {
+                coupling,
+                omega,
+                label: format!("--drop {d}"),
+                reason: None,
+            });
+        }
+        for c in &self.cleaned {
+            let (coupling, omega) = drop_frequency(&c.at)?;
+            let coupling = Some(parse_coupling(coupling.trim(), n_dofs)?);
+            plan.drops.push(DropRequest {
+                coupling,
+                omega,
+                label: format!("cleaned {}", c.at),
+                reason: Some(c.reason.clone()),
+            });
         }
         plan.auto_clean = self.auto_clean != Some(false);
         Ok(plan)
     }
 
-    /// Records the wild points that cleaning removed as explicit drops and switches cleaning
-    /// off, so that this configuration reproduces `identification` without the detector.
+    /// Records the wild points that cleaning removed, with their reasons, in
+    /// [`FitConfig::cleaned`] and switches cleaning off, so that this configuration reproduces
+    /// `identification`, model file byte for byte, without the detector.
     pub fn record_cleaning(&mut self, identification: &fdi_radiation::pipeline::Identification) {
         if self.auto_clean == Some(false) {
             return;
         }
-        for (i, k, w) in identification.wild_points() {
-            self.drop.push(format!("{}-{}@{}", i + 1, k + 1, w));
+        for job in &identification.jobs {
+            for (f, why) in &job.samples.removed {
+                if let fdi_radiation::pipeline::Removal::WildPoint(_) = why {
+                    self.cleaned.push(CleanedSample {
+                        at: format!("{}-{}@{}", job.i + 1, job.k + 1, identification.omega[*f]),
+                        reason: why.to_string(),
+                    });
+                }
+            }
         }
         self.auto_clean = Some(false);
     }

@@ -74,6 +74,31 @@ impl MatrixData {
         Ok(MatrixData { n_dofs, omega, added_mass, damping, a_inf })
     }
 
+    /// The data at every `s`-th frequency, with the highest kept too, when there are more than
+    /// `max_freqs` (at least 2): at most `max_freqs` frequencies, `None` when there are not more.
+    pub fn thinned(&self, max_freqs: usize) -> Option<MatrixData> {
+        let nf = self.omega.len();
+        let max = max_freqs.max(2);
+        if nf <= max {
+            return None;
+        }
+        let stride = (nf - 1).div_ceil(max - 1);
+        let mut picks: Vec<usize> = (0..nf).step_by(stride).collect();
+        if picks.last() != Some(&(nf - 1)) {
+            picks.push(nf - 1);
+        }
+        let pick = |v: &[f64]| -> Vec<f64> {
+            v.chunks_exact(nf).flat_map(|c| picks.iter().map(move |&f| c[f])).collect()
+        };
+        Some(MatrixData {
+            n_dofs: self.n_dofs,
+            omega: picks.iter().map(|&f| self.omega[f]).collect(),
+            added_mass: pick(&self.added_mass),
+            damping: pick(&self.damping),
+            a_inf: self.a_inf.clone(),
+        })
+    }
+
     /// Number of degrees of freedom (6 per body).
     pub fn n_dofs(&self) -> usize {
         self.n_dofs
@@ -82,6 +107,11 @@ impl MatrixData {
     /// Frequencies, rad/s.
     pub fn omega(&self) -> &[f64] {
         &self.omega
+    }
+
+    /// Number of frequencies.
+    pub fn n_freqs(&self) -> usize {
+        self.omega.len()
     }
 
     fn range(&self, i: usize, k: usize) -> std::ops::Range<usize> {

@@ -133,6 +133,9 @@ pub struct DropRequest {
     pub omega: f64,
     /// How the user spelled the request, for messages (e.g. `--drop 3-3@2.51`).
     pub label: String,
+    /// The reason an earlier run gave for this removal, when the request replays that run's
+    /// cleaning ([`Removal::Recorded`]); `None` for a drop the user asked for.
+    pub reason: Option<String>,
 }
 
 /// What to do, typed and validated for its own values (a [`run`] checks it against the data).
@@ -192,8 +195,17 @@ impl Default for Plan {
 /// would otherwise break every fit numerically.
 pub const MAX_SPAN: f64 = 1e6;
 
+/// The most frequencies a coupling is fitted to; denser data are thinned to every s-th
+/// frequency ([`MatrixData::thinned`], [`Note::Thinned`]).
+///
+/// The highest order, [`crate::MAX_ORDER`], has 81 parameters; 2000 samples are 25 per
+/// parameter, and the dense BEM grids seen (Capytaine's 260, WAMIT's 100-odd) stay untouched.
+/// Every cost of a fit (least squares, the order scan, the verdict's impulse response) grows
+/// with the samples, and a million-frequency file would otherwise take minutes for nothing.
+pub const MAX_FIT_FREQUENCIES: usize = 2000;
+
 /// Why a sample was removed from a coupling's fit.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Removal {
     /// A drop asked for in the plan's global list ([`Plan::drops`]).
     User,
@@ -201,6 +213,9 @@ pub enum Removal {
     Configuration,
     /// A wild point found by the detector.
     WildPoint(WildReason),
+    /// A removal replayed from an earlier run (its cleaning, recorded in a model file's
+    /// options), with the reason that run gave, so that the replay reproduces the model file.
+    Recorded(String),
 }
 
 impl fmt::Display for Removal {
@@ -209,6 +224,7 @@ impl fmt::Display for Removal {
             Removal::User => f.write_str("dropped by the user"),
             Removal::Configuration => f.write_str("dropped by the configuration"),
             Removal::WildPoint(reason) => write!(f, "auto-clean: {reason}"),
+            Removal::Recorded(reason) => f.write_str(reason),
         }
     }
 }
@@ -326,6 +342,15 @@ pub enum Note {
         k: usize,
         /// The band.
         band: survey::NegativeBand,
+    },
+    /// The data had more than [`MAX_FIT_FREQUENCIES`] frequencies and were thinned.
+    Thinned {
+        /// Frequencies of the data.
+        from: usize,
+        /// Frequencies kept (every `stride`-th and the highest).
+        to: usize,
+        /// Keep every `stride`-th frequency.
+        stride: usize,
     },
     /// Diagonal models that are not passive, when passivity was only checked.
     NotPassive {
@@ -517,6 +542,17 @@ pub fn run_with_progress(
     plan: &Plan,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Identification, PlanError> {
+    let thinned = data.thinned(MAX_FIT_FREQUENCIES);
+    let mut notes = Vec::new();
+    if let Some(t) = &thinned {
+        let (from, to) = (data.n_freqs(), t.n_freqs());
+        notes.push(Note::Thinned {
+            from,
+            to,
+            stride: (from - 1).div_ceil(MAX_FIT_FREQUENCIES - 1),
+        });
+    }
+    let data = thinned.as_ref().unwrap_or(data);
     let n = data.n_dofs();
     let all = vec![true; n * n];
     let present = present.unwrap_or(&all);
@@ -525,7 +561,6 @@ pub fn run_with_progress(
     let has = |i: usize, k: usize| declared(i, k) && data.has_data(i, k);
     let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
     let pairs = (0..n).flat_map(|i| (0..n).map(move |k| (i, k)));
-    let mut notes = Vec::new();
     let mut left_out = Vec::new();
     let selected: Vec<(usize, usize)> = match &plan.selection {
         Selection::All | Selection::Diagonal => {
@@ -763,7 +798,8 @@ fn resolve_jobs(
         };
         for t in targets {
             if !drafts[t].removed.iter().any(|r| r.0 == f) {
-                drafts[t].removed.push((f, Removal::User));
+                let why = d.reason.clone().map_or(Removal::User, Removal::Recorded);
+                drafts[t].removed.push((f, why));
             }
         }
     }

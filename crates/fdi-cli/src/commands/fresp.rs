@@ -21,12 +21,21 @@ struct Samples {
 /// Runs `fdi fresp fit`.
 pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     let path = &args.data;
+    if args.zeros_at_origin > args.num {
+        return Err(usage(format!(
+            "--zeros-at-origin {} exceeds the numerator degree --num {}",
+            args.zeros_at_origin, args.num
+        )));
+    }
     if !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let samples = parse_csv(&text).map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
+    if samples.response.iter().all(|h| h.norm() == 0.0) {
+        bail!("{}: the response is zero at every frequency: nothing to fit", path.display());
+    }
     let mut data = FrequencyResponse::new(samples.omega, samples.response)
         .with_context(|| format!("invalid data in {}", path.display()))?;
     if let Some(w) = samples.weights {
@@ -39,7 +48,11 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     options.method = args.method;
     options.max_iterations = args.iterations;
     options.stability = if args.stable { Stability::Enforce } else { Stability::Ignore };
-    let result = fdi_fit::fit(&data, &options).context("fit failed")?;
+    let result = fdi_fit::fit(&data, &options).map_err(|e| match e {
+        fdi_fit::FitError::NotStrictlyProper { .. }
+        | fdi_fit::FitError::TooManyZerosAtOrigin { .. } => usage(e.to_string()),
+        _ => anyhow::anyhow!("{}: fit failed: {e}", path.display()),
+    })?;
     let summary = Summary::new(&result, &data, &options);
     if args.json {
         output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))

@@ -48,6 +48,10 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
             i + 1,
             k + 1
         ),
+        Note::Thinned { from, to, stride } => format!(
+            "{file} has {from} frequencies: every coupling is fitted to {to} of them (one in {stride}, and the highest; the most fdi fits is {})",
+            fdi_radiation::pipeline::MAX_FIT_FREQUENCIES
+        ),
         Note::NotPassive { couplings } => {
             debug_assert_eq!(plan.passivity, PassivityMode::Check);
             format!(

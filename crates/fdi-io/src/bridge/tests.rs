@@ -60,7 +60,12 @@ fn an_identification_becomes_a_model_file_with_one_based_descending_coefficients
     plan.selection = Selection::List(vec![(2, 2), (4, 2)]);
     // The synthetic heave is not passive: checked only, its model is the kernel itself.
     plan.passivity = fdi_radiation::PassivityMode::Check;
-    plan.drops.push(DropRequest { coupling: Some((2, 2)), omega: db.omega[9], label: "d".into() });
+    plan.drops.push(DropRequest {
+        coupling: Some((2, 2)),
+        omega: db.omega[9],
+        label: "d".into(),
+        reason: None,
+    });
     let id = run(&data, Some(&db.has_data), &plan).unwrap();
     let source = SourceInfo { file: "x.1".into(), format: "wamit".into(), sha256: "0".repeat(64) };
     let file = ModelFile::from_identification(

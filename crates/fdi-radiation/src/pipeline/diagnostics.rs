@@ -68,6 +68,9 @@ pub struct Diagnostics {
 
 /// The report's numbers for `identification` of `data`.
 pub fn diagnostics(data: &MatrixData, identification: &Identification) -> Diagnostics {
+    // The samples the identification used: thinned as `run` thinned them.
+    let thinned = data.thinned(super::MAX_FIT_FREQUENCIES);
+    let data = thinned.as_ref().unwrap_or(data);
     let couplings = identification
         .matrix
         .couplings
@@ -99,7 +102,12 @@ fn coupling_diagnostics(
     let removed = samples
         .removed
         .iter()
-        .map(|&(f, reason)| RemovedSample { omega: w[f], added_mass: a[f], damping: b[f], reason })
+        .map(|(f, reason)| RemovedSample {
+            omega: w[*f],
+            added_mass: a[*f],
+            damping: b[*f],
+            reason: reason.clone(),
+        })
         .collect();
     let (lo, hi) = model.omega_range;
     let reconstruction = model.reconstruct(&log_points(lo / 10.0, hi * 10.0, MODEL_POINTS));

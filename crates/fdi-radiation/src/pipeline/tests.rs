@@ -141,11 +141,17 @@ fn drops_and_ranges_make_one_sample_set_that_the_fit_uses() {
         label: "[coupling.\"3-3\"]".into(),
         ..Default::default()
     });
-    plan.drops.push(DropRequest { coupling: None, omega: omega[40], label: "--drop *@x".into() });
+    plan.drops.push(DropRequest {
+        coupling: None,
+        omega: omega[40],
+        label: "--drop *@x".into(),
+        reason: None,
+    });
     plan.drops.push(DropRequest {
         coupling: Some((0, 0)),
         omega: omega[5],
         label: "--drop 1-1@x".into(),
+        reason: None,
     });
     let id = run(&data, None, &plan).unwrap();
     let s00 = &id.job(0, 0).unwrap().samples;
@@ -184,11 +190,17 @@ fn requests_that_do_not_fit_the_data_are_refused_with_their_label() {
     plan.wmin = None;
     plan.wmax = None;
     for w in [omega[3] * 1.01, f64::NAN, f64::INFINITY, -omega[3]] {
-        plan.drops = vec![DropRequest { coupling: None, omega: w, label: "--drop *@w".into() }];
+        plan.drops = vec![DropRequest {
+            coupling: None,
+            omega: w,
+            label: "--drop *@w".into(),
+            reason: None,
+        }];
         let err = run(&data, None, &plan).unwrap_err();
         assert!(matches!(err, PlanError::NoSampleNear { .. }), "{w}: {err:?}");
     }
-    plan.drops = vec![DropRequest { coupling: None, omega: 1.013, label: "--drop x".into() }];
+    plan.drops =
+        vec![DropRequest { coupling: None, omega: 1.013, label: "--drop x".into(), reason: None }];
     let nearest =
         *omega.iter().min_by(|a, b| (*a - 1.013).abs().total_cmp(&(*b - 1.013).abs())).unwrap();
     assert_eq!(
@@ -257,7 +269,12 @@ fn diagnostics_follow_the_sample_sets_and_reach_beyond_the_data() {
     let omega = data.omega().to_vec();
     let mut plan = Plan::default();
     plan.selection = Selection::List(vec![(0, 0), (0, 2)]);
-    plan.drops.push(DropRequest { coupling: None, omega: omega[7], label: "d".into() });
+    plan.drops.push(DropRequest {
+        coupling: None,
+        omega: omega[7],
+        label: "d".into(),
+        reason: None,
+    });
     let id = run(&data, None, &plan).unwrap();
     let d = diagnostics(&data, &id);
     assert_eq!(d.couplings.len(), 2);

@@ -83,7 +83,7 @@ pub(super) fn view(
         .jobs
         .iter()
         .flat_map(|j| &j.samples.removed)
-        .filter(|r| matches!(r.1, Removal::WildPoint(_)))
+        .filter(|r| matches!(r.1, Removal::WildPoint(_) | Removal::Recorded(_)))
         .count();
     options_summary.push((
         "auto_clean".into(),
