@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 mod convert;
 mod fit;
 mod fresp;
+mod hostile;
 mod inspect;
 mod snapshots;
 
