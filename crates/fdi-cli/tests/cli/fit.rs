@@ -253,8 +253,9 @@ fn error_paths_have_one_message_and_the_right_exit_code() {
     let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "7-7"]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(stderr(&o), "error: coupling 7-7 is out of range: the file has DOFs 1..6\n");
+    // A request the data cannot meet is the command line's fault: usage.
     let o = fdi(dir.path(), &["fit", DEMO, "--couplings", "3-3", "--drop", "3-3@1.013"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(o.status.code(), Some(2));
     assert_eq!(
         stderr(&o),
         "error: --drop 3-3@1.013: no frequency within 0.5 % of 1.013 rad/s (nearest 1 rad/s)\n"

@@ -85,7 +85,7 @@ fn too_few_frequencies_is_a_data_error() {
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         stderr(&o),
-        "error: fit failed: too few frequencies: 2 samples give 4 real equations, 7 parameters need at least as many\n"
+        "error: few.csv: fit failed: too few frequencies: 2 samples give 4 real equations, 7 parameters need at least as many\n"
     );
 }
 

@@ -370,7 +370,7 @@ fn option_values_rejected_by_fdi() {
         ("error_max_order_1", &["--max-order", "1"], 2),
         ("error_drop_syntax", &["--drop", "x"], 2),
         ("error_drop_not_a_frequency", &["--drop", "3-3@abc"], 2),
-        ("error_drop_no_such_frequency", &["--couplings", "3-3", "--drop", "3-3@1.013"], 1),
+        ("error_drop_no_such_frequency", &["--couplings", "3-3", "--drop", "3-3@1.013"], 2),
         ("error_drop_coupling_not_fitted", &["--couplings", "3-3", "--drop", "4-4@1"], 2),
         ("error_order_not_a_number", &["--order", "3-3=x"], 2),
         ("error_order_1", &["--couplings", "3-3", "--order", "3-3=1"], 2),
@@ -464,7 +464,7 @@ fn fresp_fit_output_and_errors() {
         "error_fresp_fit_zeros_above_num",
         d,
         &[&fit[..], &["--zeros-at-origin", "3"]].concat(),
-        1,
+        2,
     );
     check_exit(
         "error_fresp_fit_missing_file",
