@@ -290,3 +290,23 @@ fn demo_writes_model_report_and_hydrodyn_files() {
             .all(|c| c["passive"] == true)
     );
 }
+
+#[test]
+fn a_config_replay_of_a_cleaned_fit_is_byte_identical() {
+    // A barge without a lid: cleaning removes irregular-frequency samples, recorded with their
+    // reasons; the replay removes the same samples without the detector and writes the same file.
+    let dir = tmp();
+    let input =
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../fdi-io/tests/data/capytaine/nolid_barge.nc");
+    let o = fdi(dir.path(), &["fit", input, "-o", "first.json"]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let first = std::fs::read(dir.path().join("first.json")).unwrap();
+    let model: serde_json::Value = serde_json::from_slice(&first).unwrap();
+    let cleaned = model["options"]["cleaned"].as_array().expect("cleaning recorded");
+    assert!(!cleaned.is_empty());
+    assert!(cleaned.iter().all(|c| c["reason"].as_str().unwrap().starts_with("auto-clean: ")));
+    let o = fdi(dir.path(), &["fit", input, "--config", "first.json", "-o", "second.json"]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{}", stderr(&o));
+    let second = std::fs::read(dir.path().join("second.json")).unwrap();
+    assert!(first == second, "the replay differs from the fit it replays");
+}

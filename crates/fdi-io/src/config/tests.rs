@@ -76,7 +76,7 @@ fn bad_values_are_refused_with_the_value_named() {
     );
     assert_eq!(
         err(with(&|c| c.drop = vec!["3-3@x".into()])),
-        "invalid --drop `3-3@x`: `x` is not a frequency"
+        "invalid --drop `3-3@x`: `x` is not a frequency (expected a finite number > 0 rad/s)"
     );
     assert_eq!(
         err(with(&|c| c.max_order = Some(1))),
@@ -106,4 +106,85 @@ fn loading_names_the_file() {
     let good = dir.path().join("good.TOML");
     std::fs::write(&good, "r2 = 0.98\n").unwrap();
     assert_eq!(FitConfig::load(&good).unwrap().r2, Some(0.98));
+}
+
+#[test]
+fn numbers_outside_their_domain_are_refused_before_any_data() {
+    let err = |text: &str| toml(text).check().unwrap_err().to_string();
+    let cases = [
+        ("rho = nan", "--rho NaN: expected a finite positive number"),
+        ("rho = -5.0", "--rho -5: expected a finite positive number"),
+        ("rho = 0.0", "--rho 0: expected a finite positive number"),
+        ("ulen = inf", "--ulen inf: expected a finite positive number"),
+        ("speed = nan", "--speed NaN: expected a finite number"),
+        ("wmin = -1.0", "--wmin -1: expected a finite frequency >= 0 rad/s"),
+        ("wmax = inf", "--wmax inf: expected a finite frequency >= 0 rad/s"),
+        ("wmin = 2.0\nwmax = 1.0", "--wmax 1: expected a frequency above the lower bound"),
+        ("max_order = 41", "--max-order 41: the largest order fdi fits is 40"),
+        ("[orders]\n\"3-3\" = 99", "--order 3-3=99: the largest order fdi fits is 40"),
+        (
+            "drop = [\"*@inf\"]",
+            "invalid --drop `*@inf`: `inf` is not a frequency (expected a finite number > 0 rad/s)",
+        ),
+        (
+            "drop = [\"3-3@nan\"]",
+            "invalid --drop `3-3@nan`: `nan` is not a frequency (expected a finite number > 0 rad/s)",
+        ),
+        (
+            "drop = [\"3-3@0\"]",
+            "invalid --drop `3-3@0`: `0` is not a frequency (expected a finite number > 0 rad/s)",
+        ),
+        (
+            "[coupling.\"3-3\"]\ndrop = [nan]",
+            "[coupling.\"3-3\"] drop NaN: expected a finite frequency > 0 rad/s",
+        ),
+        (
+            "[coupling.\"3-3\"]\nwmin = nan",
+            "[coupling.\"3-3\"] wmin NaN: expected a finite frequency >= 0 rad/s",
+        ),
+        (
+            "[coupling.\"3-3\"]\norder = 50",
+            "[coupling.\"3-3\"] order = 50: the largest order fdi fits is 40",
+        ),
+        (
+            "[[cleaned]]\nat = \"3-3@inf\"\nreason = \"x\"",
+            "invalid --drop `3-3@inf`: `inf` is not a frequency (expected a finite number > 0 rad/s)",
+        ),
+    ];
+    for (text, want) in cases {
+        assert_eq!(err(text), want, "{text}");
+        // The plan refuses the same configuration with the same message.
+        assert_eq!(toml(text).to_plan(6).unwrap_err().to_string(), want, "{text}");
+    }
+    // The limits themselves are accepted.
+    toml("max_order = 40\nwmin = 0.0\nwmax = 3.0\nrho = 1000.0\nspeed = -2.0").check().unwrap();
+}
+
+#[test]
+fn recorded_cleaning_replays_with_its_reasons() {
+    let c = toml(
+        "auto_clean = false\n[[cleaned]]\nat = \"3-3@0.5\"\nreason = \"auto-clean: spike in B\"\n",
+    );
+    let plan = c.to_plan(6).unwrap();
+    assert!(!plan.auto_clean);
+    let d = &plan.drops[0];
+    assert_eq!(
+        (d.coupling, d.omega, d.reason.as_deref()),
+        (Some((2, 2)), 0.5, Some("auto-clean: spike in B"))
+    );
+    // A wildcard cannot be a recorded cleaning: those name their coupling.
+    let e = toml("[[cleaned]]\nat = \"*@0.5\"\nreason = \"x\"\n").to_plan(6).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "invalid coupling `*`: expected `i-k` with 1-based DOF numbers, e.g. 3-5"
+    );
+}
+
+#[test]
+fn a_directory_is_not_a_configuration() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_eq!(
+        FitConfig::load(dir.path()).unwrap_err(),
+        ConfigError::Directory(dir.path().to_path_buf())
+    );
 }

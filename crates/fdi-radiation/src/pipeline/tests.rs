@@ -408,3 +408,86 @@ fn a_corrupted_band_does_not_pull_the_model_outside_it() {
         );
     }
 }
+
+#[test]
+fn data_without_any_coupling_to_fit_is_an_error() {
+    let (data, _) = body(true);
+    let n = data.n_dofs();
+    let nf = data.n_freqs();
+    let zeros = vec![0.0; n * n * nf];
+    let zero = MatrixData::new(n, data.omega().to_vec(), zeros.clone(), zeros, None).unwrap();
+    let e = run(&zero, None, &Plan::default()).unwrap_err();
+    assert_eq!(e, PlanError::NothingToFit { n_couplings: 9, declared: 9, noise: 9 });
+    assert!(
+        e.to_string().starts_with("no coupling has radiation data to fit: all 9 couplings"),
+        "{e}"
+    );
+    // Nothing declared at all.
+    let e = run(&data, Some(&[false; 9]), &Plan::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "no coupling has radiation data to fit: the data hold none of the 9 couplings"
+    );
+}
+
+#[test]
+fn a_corrupt_frequency_span_is_refused_and_a_range_avoids_it() {
+    let (data, _) = body(true);
+    let n = data.n_dofs();
+    let nf = data.n_freqs();
+    // A first sample at 6e-300 rad/s (a period of 1e300 s), values copied from the next one.
+    let mut omega = data.omega().to_vec();
+    omega.insert(0, 2.0 * std::f64::consts::PI / 1e300);
+    let widen = |v: &dyn Fn(usize, usize) -> Vec<f64>| -> Vec<f64> {
+        (0..n * n)
+            .flat_map(|c| {
+                let col = v(c / n, c % n);
+                std::iter::once(col[0]).chain(col).collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let a = widen(&|i, k| data.added_mass(i, k).to_vec());
+    let b = widen(&|i, k| data.damping(i, k).to_vec());
+    let a_inf: Vec<f64> = (0..n * n).map(|c| data.a_inf(c / n, c % n).unwrap()).collect();
+    let bad = MatrixData::new(n, omega.clone(), a, b, Some(a_inf)).unwrap();
+    assert_eq!(bad.n_freqs(), nf + 1);
+    let e = run(&bad, None, &Plan::default()).unwrap_err();
+    assert!(matches!(e, PlanError::FrequencySpan { i: 0, k: 0, .. }), "{e}");
+    assert!(e.to_string().contains("the frequencies span 6.283e-300 .. "), "{e}");
+    let mut plan = Plan::default();
+    plan.wmin = Some(omega[1] / 2.0);
+    let id = run(&bad, None, &plan).unwrap();
+    assert_eq!(fitted(&id), [(0, 0), (0, 2), (1, 1), (2, 0), (2, 2)]);
+}
+
+#[test]
+fn dense_data_are_thinned_to_the_fit_limit() {
+    let kern = passive_order_4();
+    let nf = 5 * MAX_FIT_FREQUENCIES + 3;
+    let omega: Vec<f64> =
+        (0..nf).map(|j| 0.05 * (400.0f64).powf(j as f64 / (nf - 1) as f64)).collect();
+    let (a, b): (Vec<f64>, Vec<f64>) = omega
+        .iter()
+        .map(|&w| {
+            let v = kern.eval_jw(w);
+            (DIAG_A_INF + v.im / w, v.re)
+        })
+        .unzip();
+    let data = MatrixData::new(1, omega.clone(), a, b, Some(vec![DIAG_A_INF])).unwrap();
+    let id = run(&data, None, &Plan::default()).unwrap();
+    let Some(Note::Thinned { from, to, stride }) = id.notes.first() else {
+        panic!("no thinning note: {:?}", id.notes);
+    };
+    assert_eq!((*from, *stride), (nf, 6));
+    assert!(*to <= MAX_FIT_FREQUENCIES, "{to}");
+    assert_eq!(id.omega.len(), *to);
+    // Every 6th sample and the last, so the band is the data's.
+    assert_eq!(id.omega[1], omega[6]);
+    assert_eq!(id.omega.last(), omega.last());
+    let (model, samples) = id.coupling(0, 0).unwrap();
+    assert_eq!(samples.kept.len(), *to);
+    assert!(model.r2_a.min(model.r2_b) > 0.999, "{} {}", model.r2_a, model.r2_b);
+    // The report's numbers use the same thinned samples.
+    let d = diagnostics(&data, &id);
+    assert_eq!(d.couplings[0].omega.len(), *to);
+}

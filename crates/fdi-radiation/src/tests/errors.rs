@@ -127,3 +127,30 @@ fn option_names_round_trip() {
         "unknown passivity mode `always`; expected one of: ignore, check, select, enforce"
     );
 }
+
+#[test]
+fn r_squared_is_finite_for_constant_and_zero_data() {
+    use crate::r_squared;
+    // Ordinary data: against the variance.
+    assert!((r_squared(&[1.0, 2.0, 3.0], &[1.0, 2.0, 4.0]) - 0.5).abs() < 1e-15);
+    // Constant data: against the magnitude, 1 − 0.01² · 2 / (2 · 1²).
+    let r = r_squared(&[1.0, 1.0], &[1.01, 0.99]);
+    assert!((r - (1.0 - 1e-4)).abs() < 1e-12, "{r}");
+    // Constant to rounding (a variance of 1e-32 next to a magnitude of 2): still the magnitude.
+    assert!(r_squared(&[1.0, 1.0 + 4e-16], &[1.5, 1.5]) > 0.7);
+    assert_eq!(r_squared(&[0.0, 0.0], &[0.0, 0.0]), 1.0);
+    assert_eq!(r_squared(&[0.0, 0.0], &[1.0, 0.0]), 0.0);
+    assert_eq!(r_squared(&[2.0, 2.0], &[2.0, 2.0]), 1.0);
+}
+
+#[test]
+fn orders_above_the_limit_are_refused() {
+    let data = synth(&test_kernel(2, true), 1.0e3, &test_grid());
+    let mut options = RadiationOptions::default();
+    options.max_order = crate::MAX_ORDER + 1;
+    let e = identify(&data, 1.0e3, &options).unwrap_err();
+    assert!(matches!(e, RadiationError::InvalidOrders { max_order: 41, .. }), "{e}");
+    options.max_order = 20;
+    options.fixed_order = Some(crate::MAX_ORDER + 1);
+    assert!(identify(&data, 1.0e3, &options).is_err());
+}
