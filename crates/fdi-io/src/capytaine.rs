@@ -53,14 +53,19 @@ pub fn is_netcdf(bytes: &[u8]) -> bool {
 /// # Errors
 /// As [`parse`], with the path attached, or [`ReadErrorKind::Io`] when the file cannot be read.
 pub fn read(path: &Path) -> Result<HydroDatabase, ReadError> {
-    crate::text::attach_path(path, parse(&crate::text::read_bytes(path)?))
+    let bytes = crate::text::read_input(path, crate::text::Limit::Binary)?;
+    crate::text::attach_path(path, parse(&bytes))
 }
 
 /// Parses the bytes of a Capytaine NetCDF file (NetCDF-3 or NetCDF-4) into a database.
 ///
 /// # Errors
-/// - [`ReadErrorKind::Empty`] for no bytes, [`ReadErrorKind::UnknownFormat`] when the bytes are
-///   not NetCDF, [`ReadErrorKind::Invalid`] when the NetCDF structure is corrupt or truncated;
+/// - [`ReadErrorKind::Empty`] for no bytes, [`ReadErrorKind::Invalid`] when the bytes are not
+///   NetCDF (the format was named, so the content is at fault) or the NetCDF structure is
+///   corrupt or truncated;
+/// - [`ReadErrorKind::Unsupported`] when the declared dimensions exceed the reader's limits
+///   (checked before any data are read or decompressed, so a small file declaring a huge
+///   compressed array is rejected without allocating it);
 /// - [`ReadErrorKind::Missing`] when `added_mass`, `radiation_damping`, a DOF or frequency
 ///   dimension, the DOF labels or the `omega` values are absent, or no frequency is left;
 /// - [`ReadErrorKind::Invalid`] for non-float data, wrong shapes, negative or NaN frequencies,
@@ -74,9 +79,7 @@ pub fn parse(bytes: &[u8]) -> Result<HydroDatabase, ReadError> {
         return Err(ReadError::new(ReadErrorKind::Empty));
     }
     if !is_netcdf(bytes) {
-        return Err(ReadError::new(ReadErrorKind::UnknownFormat(
-            "not a NetCDF file (no `CDF` or HDF5 signature)".into(),
-        )));
+        return Err(not_netcdf());
     }
     let max_bytes = bytes.len().saturating_mul(MAX_EXPANSION).saturating_add(1 << 20);
     let options = NcOpenOptions { max_read_bytes: max_bytes, ..NcOpenOptions::default() };
@@ -89,15 +92,19 @@ pub fn parse(bytes: &[u8]) -> Result<HydroDatabase, ReadError> {
 /// Converts an error of the NetCDF crate.
 fn nc_error(what: &str, e: &netcdf_reader::Error) -> ReadError {
     let kind = match e {
-        netcdf_reader::Error::InvalidMagic => {
-            ReadErrorKind::UnknownFormat("not a NetCDF file (no `CDF` or HDF5 signature)".into())
-        }
+        netcdf_reader::Error::InvalidMagic => return not_netcdf(),
         netcdf_reader::Error::UnexpectedEof { .. } => {
             ReadErrorKind::Invalid { what: what.into(), detail: format!("file truncated ({e})") }
         }
         _ => ReadErrorKind::Invalid { what: what.into(), detail: e.to_string() },
     };
     ReadError::new(kind)
+}
+
+/// Bytes without a NetCDF signature, read as NetCDF: a data error (the format was named or
+/// detected from the extension), not an unrecognised format.
+fn not_netcdf() -> ReadError {
+    invalid("NetCDF file", "no `CDF` or HDF5 signature (not a NetCDF file)")
 }
 
 fn invalid(what: impl Into<String>, detail: impl Into<String>) -> ReadError {
@@ -148,6 +155,14 @@ impl<'a> Reader<'a> {
         let elements = var.num_elements().ok().and_then(|n| usize::try_from(n).ok());
         let elem_size = var.dtype().size().unwrap_or(1).max(1);
         match elements.and_then(|n| n.checked_mul(elem_size).map(|b| (n, b))) {
+            Some((n, _)) if n > crate::text::MAX_VALUES => {
+                Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+                    "variable `{}` declares {n} values (shape {:?}), more than the limit of {} values",
+                    var.name(),
+                    var.shape(),
+                    crate::text::MAX_VALUES
+                ))))
+            }
             Some((n, b)) if b <= self.limit => Ok(n),
             _ => Err(invalid(
                 format!("variable `{}`", var.name()),
@@ -160,10 +175,23 @@ impl<'a> Reader<'a> {
     fn read_f64(&self, var: &NcVariable) -> Result<Vec<f64>, ReadError> {
         let n = self.check_size(var)?;
         let what = format!("variable `{}`", var.name());
-        let arr = self.file.read_variable_as_f64(var.name()).map_err(|e| nc_error(&what, &e))?;
+        // Doubles are read as they are (`read_variable_as_f64` would map them into a second
+        // array), and the array's own buffer is kept when it is in C order: one copy of the data.
+        let arr = match var.dtype() {
+            NcType::Double => self.file.read_variable::<f64>(var.name()),
+            _ => self.file.read_variable_as_f64(var.name()),
+        }
+        .map_err(|e| nc_error(&what, &e))?;
         let shape = var.shape();
         if arr.len() != n || arr.shape().iter().map(|&s| s as u64).ne(shape.iter().copied()) {
             return Err(invalid(what, format!("read shape {:?}, declared {shape:?}", arr.shape())));
+        }
+        if arr.is_standard_layout() {
+            let (values, offset) = arr.into_raw_vec_and_offset();
+            if offset.unwrap_or(0) == 0 && values.len() == n {
+                return Ok(values);
+            }
+            return Ok(values.into_iter().skip(offset.unwrap_or(0)).take(n).collect());
         }
         Ok(arr.iter().copied().collect())
     }
@@ -291,6 +319,10 @@ impl<'a> Reader<'a> {
                 .collect();
         }
         let [n_f, n_r, n_i] = *sizes;
+        if extra_offsets == [0] && main_stride == [n_r * n_i, n_i, 1] {
+            // Already `[f][r][i]` (Capytaine 2.x): no rearranged copy.
+            return Ok(Radiation { n_r, n_i, values });
+        }
         let mut out = Vec::with_capacity(n_f * n_r * n_i);
         for f in 0..n_f {
             for r in 0..n_r {
@@ -427,6 +459,17 @@ impl<'a> Reader<'a> {
                 "data: `added_mass` has {n_f} frequencies, {n_r} radiating and {n_i} influenced DOFs"
             )));
         }
+        // The declared sizes against the reader's limits before any data are read: a small
+        // NetCDF-4 can declare millions of frequencies of compressed zeros.
+        for n in [n_r, n_i] {
+            if n > crate::text::MAX_DOFS {
+                return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+                    "`added_mass` declares {n} DOFs, more than the supported maximum {}",
+                    crate::text::MAX_DOFS
+                ))));
+            }
+        }
+        crate::text::check_size(n_r.max(n_i), n_f)?;
         let dims = ["", "radiating_dof", "influenced_dof"]
             .map(|d| if d.is_empty() { freq_dim } else { d });
         let sizes = [n_f, n_r, n_i];
@@ -445,6 +488,7 @@ impl<'a> Reader<'a> {
         let mut dofs = inf_labels.clone();
         dofs.extend(rad_labels.iter().filter(|l| !inf_labels.contains(l)).cloned());
         let n = dofs.len();
+        crate::text::check_size(n, n_f)?;
         let rad_idx: HashMap<&str, usize> =
             rad_labels.iter().enumerate().map(|(a, l)| (l.as_str(), a)).collect();
         // (i, k) -> (r, i_file) for the couplings the file holds.

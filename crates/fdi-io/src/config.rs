@@ -179,7 +179,7 @@ impl FitConfig {
                 message: e.to_string(),
             });
         }
-        let text = std::fs::read_to_string(path).map_err(|e| ReadError::io(path, &e))?;
+        let text = crate::text::read_text(path)?;
         toml::from_str(&text).map_err(|e| ConfigError::Toml {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().to_string(),

@@ -137,6 +137,24 @@ pub fn parse(text: &str, options: &CsvOptions) -> Result<HydroDatabase, ReadErro
                 },
             )
         })?;
+        // Only the word `inf` means ω = ∞: a number too large for f64 (`1e999`) overflows to
+        // infinity in the parser and would otherwise become an A∞ row.
+        let is_inf_word = {
+            let w = fields[0].trim_start_matches(['+', '-']);
+            w.eq_ignore_ascii_case("inf") || w.eq_ignore_ascii_case("infinity")
+        };
+        if omega.is_infinite() && !is_inf_word {
+            return Err(ReadError::at(
+                line_no,
+                ReadErrorKind::Invalid {
+                    what: "frequency".into(),
+                    detail: format!(
+                        "`{}` overflows to infinity (write `inf` for the infinite frequency)",
+                        text::clip(fields[0])
+                    ),
+                },
+            ));
+        }
         let freq = if omega.is_infinite() && omega > 0.0 {
             Freq::Infinite
         } else if omega.is_nan() {
@@ -343,6 +361,31 @@ impl Directives {
                             ),
                         },
                     ));
+                }
+                for (a, label) in labels.iter().enumerate() {
+                    if label.is_empty() {
+                        return Err(ReadError::at(
+                            line,
+                            ReadErrorKind::Invalid {
+                                what: "dof_labels".into(),
+                                detail: format!("label {} is empty", a + 1),
+                            },
+                        ));
+                    }
+                    if labels[..a].contains(label) {
+                        return Err(ReadError::at(
+                            line,
+                            ReadErrorKind::Invalid {
+                                what: "dof_labels".into(),
+                                detail: format!(
+                                    "`{}` appears twice (labels {} and {})",
+                                    text::clip(label),
+                                    labels[..a].iter().position(|l| l == label).unwrap_or(0) + 1,
+                                    a + 1
+                                ),
+                            },
+                        ));
+                    }
                 }
                 *labels_line = line;
                 self.dof_labels = Some(labels);

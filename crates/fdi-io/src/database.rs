@@ -341,6 +341,8 @@ macro_rules! warning_codes {
 }
 
 warning_codes! {
+    /// WAMIT: the `.out` declares a body of which the `.1` has no row at all.
+    BodyWithoutData = "body-without-data",
     /// VERES: nonzero version-2 additional added-mass and damping matrices are not in the
     /// database (only the first matrices are).
     AdditionalMatricesIgnored = "additional-matrices-ignored",

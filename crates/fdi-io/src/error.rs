@@ -28,6 +28,17 @@ pub enum ReadErrorKind {
     /// The file is empty.
     #[error("the file is empty")]
     Empty,
+    /// The input is larger than the reader accepts (a hostile or endless input is not read
+    /// to its end).
+    #[error("larger than the limit of {limit} bytes")]
+    TooLarge {
+        /// The limit, bytes.
+        limit: u64,
+    },
+    /// The database holds no sample at a finite positive frequency (only ω = 0 or ω = ∞, or
+    /// rows of nothing).
+    #[error("no frequency samples (added mass and damping at a finite frequency)")]
+    NoFrequencies,
     /// The content is not what the format expects at this place.
     #[error("expected {expected}, found {found}")]
     Syntax {

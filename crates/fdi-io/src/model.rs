@@ -70,17 +70,15 @@ pub struct SourceInfo {
 }
 
 impl SourceInfo {
-    /// Source information of `file` read as `format`, hashing its bytes.
-    ///
-    /// # Errors
-    /// [`ReadErrorKind::Io`] when the file cannot be read.
-    pub fn from_file(file: &Path, format: &str) -> Result<Self, ReadError> {
-        let bytes = crate::text::read_bytes(file)?;
-        Ok(SourceInfo {
-            file: file.display().to_string(),
-            format: format.to_string(),
-            sha256: sha256_hex(&bytes),
-        })
+    /// Source information of a database [`read`](crate::read): its input's name, the format
+    /// of the data (the code they came from) and the SHA-256 of exactly the bytes parsed, so
+    /// that the input is never read a second time (a pipe could not be).
+    pub fn from_read(read: &crate::Read) -> Self {
+        SourceInfo {
+            file: read.name.clone(),
+            format: read.database.source.format.name().to_string(),
+            sha256: read.sha256.clone(),
+        }
     }
 }
 
@@ -474,7 +472,7 @@ pub fn parse_msgpack(bytes: &[u8]) -> Result<ModelFile, ReadError> {
 /// # Errors
 /// As [`parse_json`], with the path, or [`ReadErrorKind::Io`].
 pub fn read_json(path: &Path) -> Result<ModelFile, ReadError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ReadError::io(path, &e))?;
+    let text = crate::text::read_text(path)?;
     parse_json(&text).map_err(|e| e.with_path(path))
 }
 

@@ -76,13 +76,30 @@ pub struct CalInfo {
 /// As [`parse`]; errors in `IRF.tec` or `Nemoh.cal` name that file.
 pub fn read(path: &Path, options: &NemohOptions) -> Result<HydroDatabase, ReadError> {
     let text = text::read_text(path)?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let parent = dir.parent();
-    let irf_path = [Some(dir.join("IRF.tec")), parent.map(|p| p.join("Results").join("IRF.tec"))]
-        .into_iter()
-        .flatten()
-        .find(|p| p.is_file());
-    let cal_path = [Some(dir.join("Nemoh.cal")), parent.map(|p| p.join("Nemoh.cal"))]
+    let beside = (!text::is_stdin(path)).then_some(path);
+    crate::text::attach_path(&text::display_path(path), parse_beside(&text, beside, options))
+}
+
+/// Parses the text of `RadiationCoefficients.tec` read from `path`, with `IRF.tec` and
+/// `Nemoh.cal` beside `path` when present (`None`: standard input, nothing beside it). Errors
+/// in the `.tec` itself carry no path (the caller adds it); errors in `IRF.tec` or
+/// `Nemoh.cal` name that file.
+///
+/// # Errors
+/// As [`parse`] and [`read`].
+pub fn parse_beside(
+    text: &str,
+    path: Option<&Path>,
+    options: &NemohOptions,
+) -> Result<HydroDatabase, ReadError> {
+    let dir = path.map(|p| p.parent().unwrap_or(Path::new(".")));
+    let parent = dir.and_then(Path::parent);
+    let irf_path =
+        [dir.map(|d| d.join("IRF.tec")), parent.map(|p| p.join("Results").join("IRF.tec"))]
+            .into_iter()
+            .flatten()
+            .find(|p| p.is_file());
+    let cal_path = [dir.map(|d| d.join("Nemoh.cal")), parent.map(|p| p.join("Nemoh.cal"))]
         .into_iter()
         .flatten()
         .find(|p| p.is_file());
@@ -92,7 +109,7 @@ pub fn read(path: &Path, options: &NemohOptions) -> Result<HydroDatabase, ReadEr
         None => None,
     };
     let irf = irf.as_ref().map(|(p, t)| (p.clone(), t.as_str()));
-    let mut db = crate::text::attach_path(path, build(&text, irf, cal, options))?;
+    let mut db = build(text, irf, cal, options)?;
     if let Some(p) = cal_path {
         db.source.metadata.push(("cal_file".into(), p.display().to_string()));
     }

@@ -85,7 +85,7 @@ pub fn to_json(db: &HydroDatabase) -> Result<String, WriteError> {
 /// As [`parse`], with the path attached.
 pub fn read(path: &Path) -> Result<HydroDatabase, ReadError> {
     let text = text::read_text(path)?;
-    parse(&text).map_err(|e| e.with_path(path))
+    parse(&text).map_err(|e| e.with_path(text::display_path(path)))
 }
 
 /// Parses and validates a tool-neutral JSON database.

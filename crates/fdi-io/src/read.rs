@@ -1,11 +1,11 @@
 //! One entry point for every reader: [`read`] detects the format of a file (by content, then
 //! extension) unless [`ReadOptions::format`] names it, and passes on the options that apply.
 
-use std::io::Read as _;
 use std::path::Path;
 
 use crate::database::{Format, HydroDatabase, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
+use crate::text::{self, Limit};
 use crate::{capytaine, csv, nemoh, neutral, veres, wamit};
 
 /// Bytes read from the start of a file for [`detect`].
@@ -37,7 +37,8 @@ impl Default for ReadOptions {
     }
 }
 
-/// What [`read`] returns: the database and the reader that produced it.
+/// What [`read`] returns: the database, the reader that produced it, and the SHA-256 of the
+/// bytes it parsed.
 ///
 /// The reader is not always [`Source::format`](crate::Source::format): the JSON reader keeps the
 /// format recorded in the file (the code the data came from), so a converted WAMIT file reads as
@@ -49,15 +50,29 @@ pub struct Read {
     pub database: HydroDatabase,
     /// The reader that ran: [`ReadOptions::format`] when given, else what [`detect`] found.
     pub reader: Format,
+    /// SHA-256 of exactly the bytes parsed, lowercase hex (the input is read once, so this is
+    /// right for a pipe or standard input too).
+    pub sha256: String,
+    /// The input's name in messages: the path, or `<stdin>` for `-`.
+    pub name: String,
 }
 
 /// Reads the hydrodynamic database in `path`, whatever code wrote it, and says which reader
 /// read it.
 ///
+/// The input is read once, whatever it is: a regular file, a pipe or FIFO, a character
+/// device, or standard input when `path` is `-`. Its size is bounded (1 GiB for NetCDF,
+/// 256 MiB for text) so that a link to `/dev/zero` or an endless pipe fails instead of
+/// exhausting memory. Detection and the reader work on those bytes; the files that belong
+/// beside an input (WAMIT's `.out` and `.cfg`, Nemoh's `IRF.tec` and `Nemoh.cal`) are looked
+/// for beside a real path only, not for standard input.
+///
 /// # Errors
-/// [`ReadErrorKind::Io`] when the file cannot be read, [`ReadErrorKind::UnknownFormat`] when
-/// its format is not recognised (see [`detect`]), and the errors of the reader concerned, all
-/// naming `path`.
+/// [`ReadErrorKind::Io`] when the input cannot be read (or is a directory),
+/// [`ReadErrorKind::TooLarge`] beyond the size limit, [`ReadErrorKind::UnknownFormat`] when
+/// its format is not recognised (see [`detect`]), the errors of the reader concerned, and
+/// [`ReadErrorKind::NoFrequencies`] when the database holds no finite frequency; all name
+/// `path` (`<stdin>` for `-`).
 ///
 /// # Examples
 /// ```no_run
@@ -68,13 +83,23 @@ pub struct Read {
 /// # Ok::<(), fdi_io::ReadError>(())
 /// ```
 pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
+    let limit = match options.format {
+        Some(Format::Capytaine) => Limit::Binary,
+        Some(_) => Limit::Text,
+        None => Limit::BySignature,
+    };
+    let bytes = text::read_input(path, limit)?;
+    let shown = text::display_path(path);
+    let beside = (!text::is_stdin(path)).then_some(path);
     let format = match options.format {
         Some(f) => f,
-        None => detect(path, &head(path)?)?,
+        None => detect(path, &bytes[..bytes.len().min(HEAD_LEN)])?,
     };
-    let mut db = match format {
-        Format::Wamit => wamit::read(
-            path,
+    let text = || text::decode(&bytes);
+    let parsed = match format {
+        Format::Wamit => wamit::parse_beside(
+            &text(),
+            beside,
             &wamit::WamitOptions {
                 rho: options.rho,
                 ulen: options.ulen,
@@ -82,17 +107,28 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
                 iperout: options.iperout,
                 nbody: None,
             },
-        )?,
-        Format::Capytaine => capytaine::read(path)?,
-        Format::Nemoh => {
-            nemoh::read(path, &nemoh::NemohOptions { rho: options.rho, g: options.g })?
-        }
-        Format::Veres => veres::read(path, &veres::VeresOptions { speed: options.speed })?,
+        ),
+        Format::Capytaine => capytaine::parse(&bytes),
+        Format::Nemoh => nemoh::parse_beside(
+            &text(),
+            beside,
+            &nemoh::NemohOptions { rho: options.rho, g: options.g },
+        ),
+        Format::Veres => veres::parse(&text(), &veres::VeresOptions { speed: options.speed }),
         Format::Csv => {
-            csv::read(path, &csv::CsvOptions { rho: options.rho, g: options.g.unwrap_or(9.81) })?
+            csv::parse(&text(), &csv::CsvOptions { rho: options.rho, g: options.g.unwrap_or(9.81) })
         }
-        Format::Json => neutral::read(path)?,
+        // The JSON database keeps the source it records (the file the data came from).
+        Format::Json => neutral::parse(&text()),
     };
+    let mut db = if format == Format::Json {
+        parsed.map_err(|e| e.with_path(&shown))?
+    } else {
+        text::attach_path(&shown, parsed)?
+    };
+    if db.omega.is_empty() {
+        return Err(ReadError::new(ReadErrorKind::NoFrequencies).with_path(&shown));
+    }
     let applies = |name: &str| match name {
         "ulen" | "iperout" => format == Format::Wamit,
         "speed" => format == Format::Veres,
@@ -114,15 +150,12 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
             ),
         });
     }
-    Ok(Read { database: db, reader: format })
-}
-
-/// The first bytes of `path`.
-fn head(path: &Path) -> Result<Vec<u8>, ReadError> {
-    let file = std::fs::File::open(path).map_err(|e| ReadError::io(path, &e))?;
-    let mut head = Vec::with_capacity(HEAD_LEN);
-    file.take(HEAD_LEN as u64).read_to_end(&mut head).map_err(|e| ReadError::io(path, &e))?;
-    Ok(head)
+    Ok(Read {
+        database: db,
+        reader: format,
+        sha256: crate::model::sha256_hex(&bytes),
+        name: shown.display().to_string(),
+    })
 }
 
 /// Recognises the format of a file from its first bytes `head` and its extension.
@@ -138,7 +171,7 @@ fn head(path: &Path) -> Result<Vec<u8>, ReadError> {
 /// hint for WAMIT's other outputs and for Capytaine's placeholder Nemoh export);
 /// [`ReadErrorKind::Empty`] for an empty file whose extension says nothing.
 pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
-    let fail = |kind: ReadErrorKind| Err(ReadError::new(kind).with_path(path));
+    let fail = |kind: ReadErrorKind| Err(ReadError::new(kind).with_path(text::display_path(path)));
     if head.starts_with(b"CDF\x01")
         || head.starts_with(b"CDF\x02")
         || head.starts_with(b"CDF\x05")
@@ -146,6 +179,7 @@ pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
     {
         return Ok(Format::Capytaine);
     }
+    let head = head.strip_prefix("\u{feff}".as_bytes()).unwrap_or(head);
     let text = String::from_utf8_lossy(head);
     let upper = text.to_ascii_uppercase();
     let has_variables = upper.lines().any(|l| l.trim_start().starts_with("VARIABLES"));
@@ -167,7 +201,7 @@ pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
         }
         _ => {}
     }
-    let trimmed = text.trim_start_matches('\u{feff}').trim_start();
+    let trimmed = text.trim_start();
     if trimmed.starts_with('{') && trimmed.contains(neutral::SCHEMA) {
         return Ok(Format::Json);
     }
@@ -187,8 +221,13 @@ pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
     if head.is_empty() {
         return fail(ReadErrorKind::Empty);
     }
-    let shown =
-        if ext.is_empty() { "no extension".to_string() } else { format!("extension `.{ext}`") };
+    let shown = if text::is_stdin(path) {
+        "standard input has no extension to tell the format by".to_string()
+    } else if ext.is_empty() {
+        "no extension".to_string()
+    } else {
+        format!("extension `.{ext}`")
+    };
     let hint = match ext.as_str() {
         "2" | "3" | "4" | "hst" | "out" | "frc" | "pot" | "cfg" | "gdf" => {
             "; this is another WAMIT file: the added mass and damping are in the `.1` beside it"

@@ -20,14 +20,159 @@ pub(crate) fn decode(bytes: &[u8]) -> Cow<'_, str> {
     String::from_utf8_lossy(bytes)
 }
 
-/// Reads a file's bytes, naming the path on failure.
-pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
-    std::fs::read(path).map_err(|e| ReadError::io(path, &e))
+/// Largest input of a binary (NetCDF) file, bytes: 1 GiB.
+///
+/// NetCDF stores the coefficients as binary doubles, so the two radiation arrays at the
+/// [`MAX_VALUES`] bound are 256 MiB; 1 GiB leaves room for what Capytaine writes beside them
+/// (excitation forces, RAOs, wave directions) while keeping a hostile input (a link to
+/// `/dev/zero`, an endless pipe) from exhausting memory.
+pub(crate) const MAX_BINARY_BYTES: u64 = 1 << 30;
+
+/// Largest input of a text file (every format but NetCDF), bytes: 256 MiB.
+///
+/// Lower than [`MAX_BINARY_BYTES`] because a text reader holds the bytes (and a decoded copy
+/// when they are not UTF-8) next to the arrays it builds. 256 MiB is about 3.5 million WAMIT
+/// rows, e.g. 12 × 12 couplings at 25 000 frequencies, beyond any real BEM run; a larger text
+/// file is far more likely an endless stream than data.
+pub(crate) const MAX_TEXT_BYTES: u64 = 1 << 28;
+
+/// What names standard input in messages and in [`Source::path`](crate::Source::path).
+pub(crate) const STDIN_NAME: &str = "<stdin>";
+
+/// Whether `path` is `-`, standard input.
+pub(crate) fn is_stdin(path: &Path) -> bool {
+    path.as_os_str() == "-"
 }
 
-/// Reads a file as text, naming the path on failure.
+/// The name of `path` in messages: [`STDIN_NAME`] for `-`, else the path itself.
+pub(crate) fn display_path(path: &Path) -> std::path::PathBuf {
+    if is_stdin(path) { STDIN_NAME.into() } else { path.to_path_buf() }
+}
+
+/// Which size limit applies to an input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Limit {
+    /// [`MAX_TEXT_BYTES`].
+    Text,
+    /// [`MAX_BINARY_BYTES`].
+    Binary,
+    /// [`MAX_BINARY_BYTES`] when the input starts with a NetCDF signature, else
+    /// [`MAX_TEXT_BYTES`] (for a format not known yet).
+    BySignature,
+}
+
+/// Reads the bytes of `path` once: a regular file, a pipe or FIFO, a character device, or
+/// standard input for `-`, never more than the limit (a larger input is an error, and no more
+/// than the limit plus one byte is ever held).
+///
+/// # Errors
+/// [`ReadErrorKind::Io`] when the path cannot be opened or read or is a directory, and
+/// [`ReadErrorKind::TooLarge`] when the input exceeds the limit; both name the path.
+pub(crate) fn read_input(path: &Path, limit: Limit) -> Result<Vec<u8>, ReadError> {
+    let shown = display_path(path);
+    let io = |e: std::io::Error| ReadError::io(&shown, &e);
+    if is_stdin(path) {
+        return read_limited(&mut std::io::stdin().lock(), None, limit).map_err(|e| match e {
+            Bounded::Io(e) => io(e),
+            Bounded::TooLarge(n) => too_large(&shown, n),
+        });
+    }
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(ReadError::new(ReadErrorKind::Io("is a directory, expected a file".into()))
+            .with_path(&shown));
+    }
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let known = meta.is_file().then_some(meta.len());
+    read_limited(&mut file, known, limit).map_err(|e| match e {
+        Bounded::Io(e) => io(e),
+        Bounded::TooLarge(n) => too_large(&shown, n),
+    })
+}
+
+/// Why [`read_limited`] stopped.
+enum Bounded {
+    Io(std::io::Error),
+    /// The limit exceeded, in bytes.
+    TooLarge(u64),
+}
+
+fn too_large(path: &Path, limit: u64) -> ReadError {
+    ReadError::new(ReadErrorKind::TooLarge { limit }).with_path(path)
+}
+
+/// Reads `source` to its end, at most the bytes `limit` allows (see [`Limit`]); `size` is the
+/// length the file system reports for a regular file.
+fn read_limited(
+    source: &mut dyn std::io::Read,
+    size: Option<u64>,
+    limit: Limit,
+) -> Result<Vec<u8>, Bounded> {
+    const CHUNK: usize = 1 << 16;
+    // The signature decides the limit, so the head is read first.
+    let mut head = [0u8; 8];
+    let n_head = read_some(source, &mut head).map_err(Bounded::Io)?;
+    let max = match limit {
+        Limit::Text => MAX_TEXT_BYTES,
+        Limit::Binary => MAX_BINARY_BYTES,
+        Limit::BySignature if crate::capytaine::is_netcdf(&head[..n_head]) => MAX_BINARY_BYTES,
+        Limit::BySignature => MAX_TEXT_BYTES,
+    };
+    if size.is_some_and(|s| s > max) {
+        // A regular file says its size: a too-large one fails unread.
+        return Err(Bounded::TooLarge(max));
+    }
+    let initial = size.map_or(CHUNK as u64, |s| s.saturating_add(1)).min(max + 1);
+    let mut buf: Vec<u8> = Vec::with_capacity(usize::try_from(initial).unwrap_or(CHUNK));
+    buf.extend_from_slice(&head[..n_head]);
+    if n_head < head.len() {
+        return Ok(buf);
+    }
+    let mut chunk = vec![0u8; CHUNK];
+    loop {
+        let n = match source.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(Bounded::Io(e)),
+        };
+        let len = buf.len() as u64 + n as u64;
+        if len > max {
+            return Err(Bounded::TooLarge(max));
+        }
+        if buf.capacity() < buf.len() + n {
+            // Doubling, but never beyond the limit: a stream at the limit is held once.
+            let target = (buf.capacity() as u64).saturating_mul(2).min(max + 1).max(len);
+            let extra = usize::try_from(target).unwrap_or(usize::MAX) - buf.len();
+            buf.reserve_exact(extra);
+        }
+        buf.extend_from_slice(&chunk[..n]);
+    }
+    Ok(buf)
+}
+
+/// Fills `buf` as far as the source allows (short only at its end).
+fn read_some(source: &mut dyn std::io::Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut filled = 0;
+    while filled < buf.len() {
+        match source.read(&mut buf[filled..]) {
+            Ok(0) => break,
+            Ok(n) => filled += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(filled)
+}
+
+/// Reads a file's bytes (see [`read_input`]), naming the path on failure.
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
+    read_input(path, Limit::BySignature)
+}
+
+/// Reads a file as text (see [`read_input`]), naming the path on failure.
 pub(crate) fn read_text(path: &Path) -> Result<String, ReadError> {
-    Ok(decode(&read_bytes(path)?).into_owned())
+    Ok(decode(&read_input(path, Limit::Text)?).into_owned())
 }
 
 /// The lines of `text` with their 1-based numbers, a trailing `\r` and a leading byte-order
@@ -165,7 +310,8 @@ pub(crate) fn attach_path(
     path: &Path,
     parsed: Result<crate::HydroDatabase, ReadError>,
 ) -> Result<crate::HydroDatabase, ReadError> {
-    let mut db = parsed.map_err(|e| e.with_path(path))?;
+    let path = display_path(path);
+    let mut db = parsed.map_err(|e| e.with_path(&path))?;
     db.source.path = Some(path.display().to_string());
     Ok(db)
 }

@@ -97,8 +97,10 @@ pub fn parse(text: &str, options: &VeresOptions) -> Result<HydroDatabase, ReadEr
         end_line: n_lines + 1,
     };
 
-    let (_, env) = cur.numbers(Some(2), &|| "ρ and g".into())?;
-    let (rho, g) = (env[0], env[1]);
+    let (env_line, env) = cur.numbers(Some(2), &|| "ρ and g".into())?;
+    // Finite already; a zero or negative density or gravity is a corrupt file, not physics.
+    let rho = text::positive(env[0], env_line, "density ρ (kg/m³)")?;
+    let g = text::positive(env[1], env_line, "gravity g (m/s²)")?;
     let (_, main) = cur.numbers(Some(3), &|| "Lpp, breadth and draught".into())?;
     let (_, cg) = cur.numbers(Some(2), &|| "LCG and VCG".into())?;
     let version = match version_in(&info[0]) {

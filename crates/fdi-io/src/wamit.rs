@@ -96,18 +96,35 @@ pub struct CfgInfo {
 /// read; errors in the `.out` or `.cfg` name that file.
 pub fn read(path: &Path, options: &WamitOptions) -> Result<HydroDatabase, ReadError> {
     let text = text::read_text(path)?;
+    let beside = (!text::is_stdin(path)).then_some(path);
+    crate::text::attach_path(&text::display_path(path), parse_beside(&text, beside, options))
+}
+
+/// Parses the text of a `.1` file read from `path`, with the `<root>.out` and `<root>.cfg`
+/// beside `path` when they exist (`None`: standard input, nothing beside it). Errors in the
+/// `.1` itself carry no path (the caller adds it); errors in the `.out` or `.cfg` name that
+/// file.
+///
+/// # Errors
+/// As [`parse`] and [`read`].
+pub fn parse_beside(
+    text: &str,
+    path: Option<&Path>,
+    options: &WamitOptions,
+) -> Result<HydroDatabase, ReadError> {
     let mut ctx = Context::from_options(options);
-    if let Some(out_path) = sibling(path, "out") {
+    if let Some(out_path) = path.and_then(|p| sibling(p, "out")) {
         let out = parse_out(&text::read_text(&out_path)?).map_err(|e| e.with_path(&out_path))?;
         ctx.metadata.push(("out_file".into(), out_path.display().to_string()));
+        ctx.out_file = Some(out_path.display().to_string());
         ctx.apply_out(&out, options);
     }
-    if let Some(cfg_path) = sibling(path, "cfg") {
+    if let Some(cfg_path) = path.and_then(|p| sibling(p, "cfg")) {
         let cfg = parse_cfg(&text::read_text(&cfg_path)?).map_err(|e| e.with_path(&cfg_path))?;
         ctx.metadata.push(("cfg_file".into(), cfg_path.display().to_string()));
         ctx.apply_cfg(&cfg, options);
     }
-    crate::text::attach_path(path, parse_with(&text, ctx))
+    parse_with(text, ctx)
 }
 
 /// Parses the text of a `.1` file with `options` only (no `.out` / `.cfg`): ULEN defaults to 1
@@ -253,6 +270,8 @@ struct Context {
     nbody: Option<(usize, &'static str)>,
     depth: Option<f64>,
     depth_known: bool,
+    /// The `.out` read, for messages.
+    out_file: Option<String>,
     metadata: Vec<(String, String)>,
     warnings: Vec<Warning>,
 }
@@ -267,6 +286,7 @@ impl Context {
             nbody: options.nbody.map(|v| (v, "option")),
             depth: None,
             depth_known: false,
+            out_file: None,
             metadata: Vec::new(),
             warnings: Vec::new(),
         }
@@ -450,6 +470,31 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
     };
     let n_rigid = 6 * n_bodies;
     let n_dofs = n_rigid.max(max_dof);
+    if nbody_source != "indices" && n_bodies > 1 && max_dof <= 6 * (n_bodies - 1) {
+        // A body of the `.out` without a single row: a `.1` may omit zero couplings, or the
+        // modes of a fixed body, but the `.out` of another run beside this `.1` looks the same;
+        // the user must be told rather than handed silent zero-data DOFs.
+        let from = match (nbody_source, &ctx.out_file) {
+            (".out", Some(out)) => format!("{out} says"),
+            _ => "the nbody option says".to_string(),
+        };
+        let first_empty = max_dof.div_ceil(6) + 1;
+        let bodies = if first_empty == n_bodies {
+            format!("body {n_bodies}")
+        } else {
+            format!("bodies {first_empty} to {n_bodies}")
+        };
+        ctx.warnings.push(Warning {
+            line: None,
+            code: WarningCode::BodyWithoutData,
+            message: format!(
+                "{from} NBODY = {n_bodies} ({n_rigid} DOFs) but the .1 has no row for DOFs {} to \
+                 {n_rigid} ({bodies}); their couplings carry no data (check that the .out belongs \
+                 to the same run)",
+                6 * (first_empty - 1) + 1,
+            ),
+        });
+    }
     let (ulen, ulen_source) = match ctx.ulen {
         Some(v) => v,
         None => {

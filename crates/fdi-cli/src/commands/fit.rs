@@ -32,8 +32,9 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
         // inside the identification.
         rayon::spawn(|| ());
     }
-    let db = super::read_database(&args.input, &settings.config.read_options())?.database;
-    let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
+    let read = super::read_database(&args.input, &settings.config.read_options())?;
+    let source = SourceInfo::from_read(&read);
+    let db = read.database;
     let executed = execute(&db, source, settings.config, &settings.outputs)?;
     Ok(if executed.model.verdict.as_deref() == Some("fail") { EXIT_FAILED_MODELS } else { 0 })
 }

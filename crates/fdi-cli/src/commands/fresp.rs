@@ -145,6 +145,8 @@ impl Summary {
 /// Parses `omega,re,im` (optional `weight`) CSV with a header naming the columns (any order, any case).
 /// Errors are `line: message` strings (the caller prefixes the path).
 fn parse_csv(text: &str) -> anyhow::Result<Samples> {
+    // A byte-order mark (spreadsheets write one) is not part of the header.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines =
         text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
     let Some((hline, header)) = lines.next() else {

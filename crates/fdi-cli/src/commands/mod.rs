@@ -26,13 +26,14 @@ pub(crate) fn run(cli: Cli) -> anyhow::Result<u8> {
     }
 }
 
-/// Reads a hydrodynamic database with `options`, with the reader that ran; a missing file is a usage error (exit 2), a
-/// file that cannot be read or parsed a data error (exit 1).
+/// Reads a hydrodynamic database with `options`, with the reader that ran; `-` is standard
+/// input. A missing file is a usage error (exit 2), and so is a format that cannot be told at
+/// all; a file that cannot be read or parsed is a data error (exit 1).
 pub(crate) fn read_database(
     path: &Path,
     options: &fdi_io::ReadOptions,
 ) -> anyhow::Result<fdi_io::Read> {
-    if !path.exists() {
+    if path.as_os_str() != "-" && !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
     fdi_io::read(path, options).map_err(|e| {

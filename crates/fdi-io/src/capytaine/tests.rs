@@ -675,10 +675,16 @@ fn infinite_coefficient_is_an_error() {
 #[test]
 fn not_netcdf_and_empty() {
     assert_eq!(err_kind(b""), ReadErrorKind::Empty);
+    // Named (by extension or option) as NetCDF, the content is at fault: a data error, not an
+    // unrecognised format.
     assert_eq!(
         err_kind(b"PER I J A B\n"),
-        ReadErrorKind::UnknownFormat("not a NetCDF file (no `CDF` or HDF5 signature)".into())
+        ReadErrorKind::Invalid {
+            what: "NetCDF file".into(),
+            detail: "no `CDF` or HDF5 signature (not a NetCDF file)".into()
+        }
     );
+    assert_eq!(err_kind(&[0u8; 4096]), err_kind(b"PER I J A B\n"));
     assert!(is_netcdf(b"CDF\x01rest"));
     assert!(!is_netcdf(b"CDF\x03"));
 }
@@ -1083,4 +1089,25 @@ fn forward_speed_uses_the_encounter_frequency() {
                 .into()
         )
     );
+}
+
+/// A small NetCDF-4 declaring 1.5 M frequencies of compressed zeros (432 MB per variable when
+/// decoded) is rejected on its declared dimensions, before any data are read or decompressed.
+/// See: "Hostile and degenerate input", NetCDF-4 decompression bomb.
+#[test]
+fn declared_dimensions_are_checked_before_reading_data() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/capytaine/bomb_nc4.nc");
+    let mut bytes = std::fs::read(path).unwrap();
+    assert!(bytes.len() < 100_000);
+    // Padding makes the file large enough that the decoded size no longer looks impossible
+    // for its size (the expansion check), as in the 2 MB file of the report.
+    bytes.resize(bytes.len() + 2_000_000, 0);
+    let started = std::time::Instant::now();
+    let err = parse(&bytes).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "unsupported: 6 × 6 couplings × 1500000 frequencies exceed the limit of 16777216 values"
+    );
+    // Rejected from the header alone: nothing decompressed (a read of the data takes seconds).
+    assert!(started.elapsed().as_secs_f64() < 5.0);
 }

@@ -107,3 +107,17 @@ fn loading_names_the_file() {
     std::fs::write(&good, "r2 = 0.98\n").unwrap();
     assert_eq!(FitConfig::load(&good).unwrap().r2, Some(0.98));
 }
+
+/// `--config M.JSON` and `m.MSGPACK` are model files whatever the case of the extension.
+/// See: "Hostile and degenerate input", byte-order mark and extension case.
+#[test]
+fn model_file_extensions_are_case_insensitive() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["M.JSON", "m.MSGPACK", "m.Mpk"] {
+        let path = dir.path().join(name);
+        // Not a model file: the error says which reader was tried.
+        std::fs::write(&path, b"r2 = 0.98\n").unwrap();
+        let err = FitConfig::load(&path).unwrap_err();
+        assert!(matches!(err, ConfigError::Read(_)), "{name}: {err}");
+    }
+}

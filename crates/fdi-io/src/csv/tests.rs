@@ -135,3 +135,37 @@ fn fixture_file() {
     assert!(db.warnings.is_empty(), "{:?}", db.warnings);
     assert_eq!(db.source.path.as_deref(), Some(path.display().to_string().as_str()));
 }
+
+/// Only the word `inf` means ω = ∞: a number that overflows is an error at its line.
+/// See: "Hostile and degenerate input", reader validation.
+#[test]
+fn an_overflowing_omega_is_not_the_infinite_frequency() {
+    let head = "omega,i,k,added_mass,damping\n0.5,3,3,2.0,0.1\n";
+    assert_eq!(
+        err(&format!("{head}1e999,3,3,1.0,\n")),
+        "line 3: invalid frequency: `1e999` overflows to infinity (write `inf` for the infinite frequency)"
+    );
+    assert_eq!(
+        err(&format!("{head}-inf,3,3,1.0,\n")),
+        "line 3: invalid frequency: -inf rad/s (must not be negative)"
+    );
+    for word in ["inf", "INF", "+inf", "Infinity"] {
+        let db = ok(&format!("{head}{word},3,3,1.0,\n"));
+        assert_eq!(db.a_inf.map(|m| m.get(2, 2)), Some(1.0), "{word}");
+    }
+}
+
+/// DOF labels must be distinct and not empty. See: "Hostile and degenerate input".
+#[test]
+fn duplicate_and_empty_dof_labels_are_rejected() {
+    let rows = "omega,i,k,added_mass,damping\n0.5,1,1,2.0,0.1\n";
+    assert_eq!(
+        err(&format!("# dof_labels = a,a,\n{rows}")),
+        "line 1: invalid dof_labels: `a` appears twice (labels 1 and 2)"
+    );
+    assert_eq!(
+        err(&format!("# rho = 1025\n# dof_labels = a,,c\n{rows}")),
+        "line 2: invalid dof_labels: label 2 is empty"
+    );
+    assert_eq!(ok(&format!("# dof_labels = a,b\n{rows}")).dof_labels, ["a", "b"]);
+}

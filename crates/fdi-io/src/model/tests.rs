@@ -280,10 +280,13 @@ fn sha256_of_known_input() {
     );
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("x.1");
-    std::fs::write(&path, b"abc").unwrap();
-    let s = SourceInfo::from_file(&path, "wamit").unwrap();
-    assert_eq!(s.sha256, sha256_hex(b"abc"));
+    let text = b" -1.0 3 3 1.0\n 6.28 3 3 1.5 0.3\n";
+    std::fs::write(&path, text).unwrap();
+    let read = crate::read(&path, &crate::ReadOptions::default()).unwrap();
+    let s = SourceInfo::from_read(&read);
+    assert_eq!(s.sha256, sha256_hex(text));
     assert_eq!(s.format, "wamit");
+    assert_eq!(s.file, path.display().to_string());
 }
 
 /// Every key the schema can write appears, as `key`, in docs/model-file.md.

@@ -198,3 +198,24 @@ fn real_supply_vessel() {
     assert!(meta.contains(&("veres_version".into(), "2".into())));
     assert!(!db.warnings.iter().any(|w| w.code == WarningCode::HeadingDependent));
 }
+
+/// A density or gravity that is not positive is rejected at its line.
+/// See: "Hostile and degenerate input", reader validation.
+#[test]
+fn non_positive_rho_and_g_are_rejected_at_their_line() {
+    let text = fixture_text("v1-two-speeds.re7");
+    let env = "  0.10250000E+04  0.98100004E+01";
+    assert!(text.contains(env), "the fixture changed");
+    let with = |line: &str| {
+        parse(&text.replacen(env, line, 1), &VeresOptions::default()).unwrap_err().to_string()
+    };
+    assert_eq!(
+        with("  -0.10250000E+04  0.00000000E+00"),
+        "line 7: invalid density ρ (kg/m³): -1025 (must be positive)"
+    );
+    assert_eq!(
+        with("  0.10250000E+04  0.00000000E+00"),
+        "line 7: invalid gravity g (m/s²): 0 (must be positive)"
+    );
+    assert_eq!(with("  0.10250000E+04  NaN"), "line 7: non-finite value NaN in ρ and g");
+}

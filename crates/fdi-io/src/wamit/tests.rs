@@ -400,3 +400,37 @@ fn real_fpso_matches_mss() {
     assert!(rel(db.added_mass.get(2, 2, 57), 1.675587e5 * RHO));
     assert!(rel(db.added_mass.get(2, 4, 57), -3.683649e4 * RHO));
 }
+
+/// A `.out` declaring two bodies beside a `.1` with rows for the first only: the twelve DOFs
+/// are kept (a `.1` may omit a fixed body's modes), with a warning naming both files.
+/// See: "Hostile and degenerate input", reader validation.
+#[test]
+fn a_body_of_the_out_without_rows_in_the_1_is_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = dir.path().join("run.1");
+    std::fs::write(&one, " -1.0 3 3 2.0\n 0.0 3 3 1.0\n 6.283185307179586 3 3 1.5 0.3\n").unwrap();
+    let out = dir.path().join("run.out");
+    std::fs::write(
+        &out,
+        " Length scale:        1.000000\n Body number: N=   1   Total panels:   256\n \
+         Body number: N=   2   Total panels:   256\n",
+    )
+    .unwrap();
+    let db = read(&one, &WamitOptions::default()).unwrap();
+    assert_eq!(db.n_dofs(), 12);
+    let w: Vec<_> = db.warnings.iter().filter(|w| w.code == WarningCode::BodyWithoutData).collect();
+    assert_eq!(w.len(), 1, "{:?}", db.warnings);
+    assert_eq!(
+        w[0].message,
+        format!(
+            "{} says NBODY = 2 (12 DOFs) but the .1 has no row for DOFs 7 to 12 (body 2); their \
+             couplings carry no data (check that the .out belongs to the same run)",
+            out.display()
+        )
+    );
+    // A second body with rows: no warning.
+    std::fs::write(&one, " 6.283185307179586 3 3 1.5 0.3\n 6.283185307179586 9 9 1.5 0.3\n")
+        .unwrap();
+    let db = read(&one, &WamitOptions::default()).unwrap();
+    assert!(db.warnings.iter().all(|w| w.code != WarningCode::BodyWithoutData));
+}
