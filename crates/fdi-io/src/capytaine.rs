@@ -44,8 +44,7 @@ const MAX_EXPANSION: usize = 256;
 /// Whether `bytes` start like a NetCDF file (`CDF\x01`, `CDF\x02`, `CDF\x05` or the HDF5
 /// signature), for format auto-detection.
 pub fn is_netcdf(bytes: &[u8]) -> bool {
-    const HDF5: [u8; 8] = [0x89, b'H', b'D', b'F', 0x0D, 0x0A, 0x1A, 0x0A];
-    matches!(bytes, [b'C', b'D', b'F', 1 | 2 | 5, ..]) || bytes.starts_with(&HDF5)
+    crate::text::is_netcdf(bytes)
 }
 
 /// Reads a Capytaine NetCDF file.

@@ -84,8 +84,7 @@ impl SourceInfo {
 
 /// SHA-256 of `bytes` as lowercase hex.
 pub fn sha256_hex(bytes: &[u8]) -> String {
-    use sha2::Digest;
-    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+    crate::text::sha256_hex(bytes)
 }
 
 /// The parametric model of one coupling `i-k`: the radiation kernel

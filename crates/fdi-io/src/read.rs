@@ -153,7 +153,7 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
     Ok(Read {
         database: db,
         reader: format,
-        sha256: crate::model::sha256_hex(&bytes),
+        sha256: text::sha256_hex(&bytes),
         name: shown.display().to_string(),
     })
 }

@@ -49,6 +49,19 @@ pub(crate) fn display_path(path: &Path) -> std::path::PathBuf {
     if is_stdin(path) { STDIN_NAME.into() } else { path.to_path_buf() }
 }
 
+/// Whether `bytes` start like a NetCDF file (`CDF\x01`, `CDF\x02`, `CDF\x05` or the HDF5
+/// signature).
+pub(crate) fn is_netcdf(bytes: &[u8]) -> bool {
+    const HDF5: [u8; 8] = [0x89, b'H', b'D', b'F', 0x0D, 0x0A, 0x1A, 0x0A];
+    matches!(bytes, [b'C', b'D', b'F', 1 | 2 | 5, ..]) || bytes.starts_with(&HDF5)
+}
+
+/// SHA-256 of `bytes` as lowercase hex.
+pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
 /// Which size limit applies to an input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Limit {
@@ -115,7 +128,7 @@ fn read_limited(
     let max = match limit {
         Limit::Text => MAX_TEXT_BYTES,
         Limit::Binary => MAX_BINARY_BYTES,
-        Limit::BySignature if crate::capytaine::is_netcdf(&head[..n_head]) => MAX_BINARY_BYTES,
+        Limit::BySignature if is_netcdf(&head[..n_head]) => MAX_BINARY_BYTES,
         Limit::BySignature => MAX_TEXT_BYTES,
     };
     if size.is_some_and(|s| s > max) {

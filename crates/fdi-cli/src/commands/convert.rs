@@ -12,11 +12,10 @@ use crate::render::fmt::{Style::Text, sig};
 
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
-    let fdi_io::Read { database: db, reader, .. } =
+    let fdi_io::Read { database: db, reader, name: file, .. } =
         super::read_database(&args.input, &crate::options::read_options(&args.read))?;
     let json = fdi_io::neutral::to_json(&db)?;
     let to_stdout = args.output.as_os_str() == "-";
-    let file = args.input.display();
     for w in &db.warnings {
         let at = w.line.map(|l| format!(":{l}")).unwrap_or_default();
         output::note(&format!("note: {file}{at}: {} ({})", w.message, w.code));

@@ -20,7 +20,7 @@ use crate::render::inspect::{
 
 /// Runs `fdi inspect`.
 pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let fdi_io::Read { database: db, reader, .. } =
+    let fdi_io::Read { database: db, reader, name, .. } =
         super::read_database(&args.input, &crate::options::read_options(&args.read))?;
     // A file with only the limits ω = 0 and ω = ∞ has no samples a MatrixData could hold.
     let survey = if db.omega.is_empty() {
@@ -28,7 +28,7 @@ pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
     } else {
         survey::survey(&db.to_matrix_data()?, &db.has_data)
     };
-    let report = view(&db, &survey, &args.input, reader, &args.read);
+    let report = view(&db, &survey, Path::new(&name), reader, &args.read);
     if args.json {
         output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))
     } else {

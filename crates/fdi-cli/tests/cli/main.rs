@@ -6,6 +6,7 @@ use std::process::{Command, Output};
 mod convert;
 mod fit;
 mod fresp;
+mod input;
 mod inspect;
 mod snapshots;
 

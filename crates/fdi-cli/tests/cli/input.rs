@@ -1,0 +1,193 @@
+//! Hostile and degenerate input on the command line: standard input, special files, sizes,
+//! exit classes of wrong content, and text from files shown escaped.
+//! See: "Hostile and degenerate input".
+
+use std::io::Write as _;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+use serde_json::Value;
+
+use crate::{fdi, stderr, stdout, tmp, write};
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../fdi-io/tests/data");
+const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/demo/demo.nc");
+
+/// Runs the binary with `args` in `dir`, `input` on its standard input.
+fn fdi_stdin(dir: &Path, args: &[&str], input: &[u8]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fdi"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut pipe = child.stdin.take().expect("stdin piped");
+    let input = input.to_vec();
+    // A reader that fails early closes the pipe: a failed write is not the test's concern.
+    let writer = std::thread::spawn(move || {
+        let _ = pipe.write_all(&input);
+    });
+    let out = child.wait_with_output().expect("the binary finishes");
+    writer.join().expect("writer thread");
+    out
+}
+
+fn json(o: &Output) -> Value {
+    serde_json::from_str(&stdout(o)).expect("one JSON object")
+}
+
+#[test]
+fn fit_reads_standard_input_once_and_records_the_hash_of_its_bytes() {
+    let dir = tmp();
+    let d = dir.path();
+    let bytes = std::fs::read(DEMO).unwrap();
+    let args = ["--couplings", "3-3", "--json", "--single-thread"];
+    let from_file = fdi(d, &[&["fit", DEMO][..], &args].concat());
+    assert_eq!(from_file.status.code(), Some(0), "{}", stderr(&from_file));
+    // No format given: NetCDF is detected by its signature, on the bytes read once.
+    let piped = fdi_stdin(d, &[&["fit", "-"][..], &args].concat(), &bytes);
+    assert_eq!(piped.status.code(), Some(0), "{}", stderr(&piped));
+    let (a, b) = (json(&from_file), json(&piped));
+    assert_eq!(b["source"]["file"], "<stdin>");
+    assert_eq!(b["source"]["format"], "capytaine");
+    assert_eq!(a["source"]["sha256"], b["source"]["sha256"]);
+    assert_eq!(a["couplings"], b["couplings"]);
+}
+
+#[test]
+fn inspect_and_convert_read_standard_input() {
+    let dir = tmp();
+    let d = dir.path();
+    let wamit = std::fs::read(format!("{DATA}/wamit/descending.1")).unwrap();
+    // WAMIT text has no signature: without --format, standard input cannot be told.
+    let o = fdi_stdin(d, &["inspect", "-"], &wamit);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o),
+        "error: <stdin>: unrecognised format: standard input has no extension to tell the format \
+         by; supported: WAMIT `.1`, Capytaine `.nc`, Nemoh `RadiationCoefficients.tec`, VERES \
+         `.re7`, fdi JSON `.json`, fdi CSV `.csv` (or name the format with the format option)\n"
+    );
+    let o = fdi_stdin(d, &["inspect", "-", "--format", "wamit"], &wamit);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).starts_with("<stdin>: wamit\n"), "{}", stdout(&o));
+    // CSV is told by its header, JSON by its schema.
+    let csv = std::fs::read(format!("{DATA}/csv/heave-pitch.csv")).unwrap();
+    let o = fdi_stdin(d, &["convert", "-", "-o", "-"], &csv);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let converted = stdout(&o);
+    assert!(stderr(&o).contains("wrote stdout: "), "{}", stderr(&o));
+    let o = fdi_stdin(d, &["inspect", "-", "--json"], converted.as_bytes());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(json(&o)["reader"], "json");
+}
+
+#[test]
+fn wrong_content_in_a_named_format_is_a_data_error() {
+    let dir = tmp();
+    let d = dir.path();
+    std::fs::write(d.join("zeros.nc"), vec![0u8; 4096]).unwrap();
+    for args in
+        [&["inspect", "zeros.nc"][..], &["fit", "zeros.nc"], &["convert", "zeros.nc", "-o", "-"]]
+    {
+        let o = fdi(d, args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        assert_eq!(
+            stderr(&o),
+            "error: zeros.nc: invalid NetCDF file: no `CDF` or HDF5 signature (not a NetCDF file)\n"
+        );
+        assert!(stdout(&o).is_empty());
+    }
+    // Only a format that cannot be told at all is a usage error.
+    write(d, "notes.txt", "hello\n");
+    assert_eq!(fdi(d, &["inspect", "notes.txt"]).status.code(), Some(2));
+}
+
+#[test]
+fn a_database_without_frequency_samples_is_a_data_error() {
+    let dir = tmp();
+    let d = dir.path();
+    write(
+        d,
+        "empty.json",
+        r#"{"schema": "fdi-hydro-db", "schema_version": 1, "omega": [],
+            "added_mass": [[[]]], "damping": [[[]]]}"#,
+    );
+    write(
+        d,
+        "RadiationCoefficients.tec",
+        " VARIABLES=\"w (rad/s)\"\n\"A   1   1\" \"B   1   1\"\n\
+         Zone t=\"Motion of body    1 in DoF   1\",I=     0,F=POINT\n",
+    );
+    for file in ["empty.json", "RadiationCoefficients.tec"] {
+        for args in [&["inspect", file][..], &["convert", file, "-o", "out.json"]] {
+            let o = fdi(d, args);
+            assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+            assert_eq!(
+                stderr(&o),
+                format!(
+                    "error: {file}: no frequency samples (added mass and damping at a finite frequency)\n"
+                )
+            );
+        }
+    }
+    assert!(!d.join("out.json").exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn special_files_directories_and_sizes() {
+    let dir = tmp();
+    let d = dir.path();
+    std::fs::create_dir(d.join("case.1")).unwrap();
+    let o = fdi(d, &["inspect", "case.1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(stderr(&o), "error: case.1: is a directory, expected a file\n");
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.1")).unwrap();
+    let o = fdi(d, &["inspect", "zero.1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(stderr(&o), "error: zero.1: larger than the limit of 268435456 bytes\n");
+    // Missing stays a usage error.
+    let o = fdi(d, &["inspect", "missing.1"]);
+    assert_eq!((o.status.code(), stderr(&o)), (Some(2), "error: missing.1: no such file\n".into()));
+}
+
+/// Text from the file reaches the terminal with its control characters escaped.
+#[test]
+fn text_from_the_file_is_printed_escaped() {
+    let dir = tmp();
+    let d = dir.path();
+    let json = r#"{"schema": "fdi-hydro-db", "schema_version": 1, "omega": [0.5, 1.0],
+        "added_mass": [[[2.0, 1.5]]], "damping": [[[0.1, 0.3]]],
+        "dof_labels": ["He\u001b[31mave"],
+        "warnings": [{"line": null, "code": "x-y", "message": "evil \u001b[2J\rtext"}]}"#;
+    write(d, "evil.json", json);
+    let o = fdi(d, &["inspect", "evil.json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(!out.contains('\u{1b}') && !out.contains('\r'), "{out:?}");
+    assert!(out.contains("evil \\u{1b}[2J\\u{d}text"), "{out}");
+    assert!(out.contains("He\\u{1b}[31mave"), "{out}");
+    let o = fdi(d, &["convert", "evil.json", "-o", "-"]);
+    let err = stderr(&o);
+    assert!(!err.contains('\u{1b}'), "{err:?}");
+    assert!(err.contains("evil \\u{1b}[2J\\u{d}text"), "{err}");
+}
+
+#[test]
+fn fresp_csv_with_a_byte_order_mark() {
+    let dir = tmp();
+    let d = dir.path();
+    let mut csv = String::from("\u{feff}omega,re,im\n");
+    for f in 1..=40 {
+        let w = f as f64 * 0.1;
+        // H(s) = 1 / (s + 1) at s = jω.
+        let den = 1.0 + w * w;
+        csv.push_str(&format!("{w},{},{}\n", 1.0 / den, -w / den));
+    }
+    write(d, "h.csv", &csv);
+    let o = fdi(d, &["fresp", "fit", "h.csv", "--num", "0", "--den", "1", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
