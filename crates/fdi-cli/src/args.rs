@@ -57,7 +57,8 @@ pub(crate) struct ReadArgs {
 /// Arguments of `fdi fit`.
 #[derive(Debug, Args)]
 pub(crate) struct FitArgs {
-    /// Hydrodynamic file (WAMIT .1, Capytaine .nc, Nemoh .tec, VERES .re7, CSV, JSON).
+    /// Hydrodynamic file (WAMIT .1, Capytaine .nc, Nemoh .tec, VERES .re7, CSV, JSON); `-` reads
+    /// standard input.
     pub(crate) input: PathBuf,
     /// How to read the input.
     #[command(flatten)]
@@ -126,7 +127,7 @@ pub(crate) struct FitArgs {
 /// Arguments of `fdi inspect`.
 #[derive(Debug, Args)]
 pub(crate) struct InspectArgs {
-    /// Hydrodynamic file.
+    /// Hydrodynamic file; `-` reads standard input.
     pub(crate) input: PathBuf,
     /// How to read the input.
     #[command(flatten)]
@@ -139,7 +140,7 @@ pub(crate) struct InspectArgs {
 /// Arguments of `fdi convert`.
 #[derive(Debug, Args)]
 pub(crate) struct ConvertArgs {
-    /// Hydrodynamic file.
+    /// Hydrodynamic file; `-` reads standard input.
     pub(crate) input: PathBuf,
     /// How to read the input.
     #[command(flatten)]

@@ -13,9 +13,9 @@ mod report;
 use std::time::Instant;
 
 use anyhow::{Context, anyhow};
-use fdi_io::HydroDatabase;
 use fdi_io::config::FitConfig;
 use fdi_io::model::{ModelFile, SourceInfo};
+use fdi_io::{HydroDatabase, WarningCode};
 use fdi_radiation::pipeline::{self, Identification, PlanError};
 
 use crate::args::FitArgs;
@@ -33,6 +33,11 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
         rayon::spawn(|| ());
     }
     let read = super::read_database(&args.input, &settings.config.read_options())?;
+    // The table shows no reader warnings; this one says that the data may not be the run the
+    // user thinks (a `.out` of another run beside the `.1`), so it is printed before the fit.
+    for w in read.database.warnings.iter().filter(|w| w.code == WarningCode::BodyWithoutData) {
+        output::note(&format!("warning: {}: {} ({})", read.name, w.message, w.code));
+    }
     let source = SourceInfo::from_read(&read);
     let db = read.database;
     let executed = execute(&db, source, settings.config, &settings.outputs)?;

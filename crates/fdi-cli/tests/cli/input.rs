@@ -191,3 +191,28 @@ fn fresp_csv_with_a_byte_order_mark() {
     let o = fdi(d, &["fresp", "fit", "h.csv", "--num", "0", "--den", "1", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// A `.out` declaring a body of which the `.1` has no row: `fdi fit` says so on stderr.
+#[test]
+fn fit_warns_of_a_body_of_the_out_without_rows() {
+    let dir = tmp();
+    let d = dir.path();
+    let one = std::fs::read_to_string(format!("{DATA}/wamit/descending.1")).unwrap();
+    write(d, "run.1", &one);
+    write(
+        d,
+        "run.out",
+        " Length scale:        1.000000\n Body number: N=   1   Total panels:   256\n \
+         Body number: N=   2   Total panels:   256\n",
+    );
+    let o = fdi(d, &["fit", "run.1", "--couplings", "3-3"]);
+    let err = stderr(&o);
+    assert!(
+        err.starts_with(
+            "warning: run.1: run.out says NBODY = 2 (12 DOFs) but the .1 has no row for DOFs 7 to \
+             12 (body 2); their couplings carry no data (check that the .out belongs to the same \
+             run) (body-without-data)\n"
+        ),
+        "{err}"
+    );
+}
