@@ -168,8 +168,10 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
 ///
 /// # Errors
 /// [`ReadErrorKind::UnknownFormat`] naming the extension and the supported formats (with a
-/// hint for WAMIT's other outputs and for Capytaine's placeholder Nemoh export);
-/// [`ReadErrorKind::Empty`] for an empty file whose extension says nothing.
+/// hint for WAMIT's other outputs; for standard input, that it has no extension);
+/// [`ReadErrorKind::Invalid`] for a `.tec` file without a Tecplot `VARIABLES` line (the
+/// extension names Nemoh, the content is wrong; with a hint for Capytaine's placeholder Nemoh
+/// export); [`ReadErrorKind::Empty`] for an empty file whose extension says nothing.
 pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
     let fail = |kind: ReadErrorKind| Err(ReadError::new(kind).with_path(text::display_path(path)));
     if head.starts_with(b"CDF\x01")
@@ -192,12 +194,14 @@ pub fn detect(path: &Path, head: &[u8]) -> Result<Format, ReadError> {
         "json" => return Ok(Format::Json),
         "csv" => return Ok(Format::Csv),
         "tec" if has_variables || head.is_empty() => return Ok(Format::Nemoh),
+        // The extension names the format and the content is not it: a data error.
         "tec" => {
-            return fail(ReadErrorKind::UnknownFormat(
-                "a `.tec` file without a Tecplot `VARIABLES` line (Capytaine's Nemoh-style export writes `...` placeholders; \
-                 read Capytaine's NetCDF instead)"
+            return fail(ReadErrorKind::Invalid {
+                what: "Nemoh file".into(),
+                detail: "no Tecplot `VARIABLES` line (Capytaine's Nemoh-style export writes `...` placeholders; \
+                         read Capytaine's NetCDF instead)"
                     .into(),
-            ));
+            });
         }
         _ => {}
     }

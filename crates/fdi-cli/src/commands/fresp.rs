@@ -24,8 +24,7 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     if !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = read_bounded(path).with_context(|| format!("reading {}", path.display()))?;
     let samples = parse_csv(&text).map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
     let mut data = FrequencyResponse::new(samples.omega, samples.response)
         .with_context(|| format!("invalid data in {}", path.display()))?;
@@ -46,6 +45,24 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     } else {
         output::stdout(&summary.human(path))
     }
+}
+
+/// Largest frequency-response CSV read, bytes (256 MiB, the text limit of fdi-io's readers):
+/// a link to `/dev/zero` or an endless pipe fails instead of exhausting memory.
+const MAX_CSV_BYTES: u64 = 1 << 28;
+
+/// The text of `path`, at most [`MAX_CSV_BYTES`] (never more than one byte beyond is read).
+fn read_bounded(path: &Path) -> anyhow::Result<String> {
+    use std::io::Read as _;
+    if path.is_dir() {
+        bail!("is a directory, expected a file");
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)?.take(MAX_CSV_BYTES + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_CSV_BYTES {
+        bail!("larger than the limit of {MAX_CSV_BYTES} bytes");
+    }
+    Ok(text)
 }
 
 /// The JSON document of `fdi fresp fit --json`.

@@ -216,3 +216,29 @@ fn fit_warns_of_a_body_of_the_out_without_rows() {
         "{err}"
     );
 }
+
+/// A `.tec` that is not Nemoh output names its format by extension: a data error.
+#[test]
+fn a_tec_without_variables_is_a_data_error() {
+    let dir = tmp();
+    let d = dir.path();
+    write(d, "RadiationCoefficients.tec", "...\n...\n");
+    let o = fdi(d, &["inspect", "RadiationCoefficients.tec"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        stderr(&o),
+        "error: RadiationCoefficients.tec: invalid Nemoh file: no Tecplot `VARIABLES` line \
+         (Capytaine's Nemoh-style export writes `...` placeholders; read Capytaine's NetCDF instead)\n"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn fresp_input_is_bounded() {
+    let dir = tmp();
+    let d = dir.path();
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.csv")).unwrap();
+    let o = fdi(d, &["fresp", "fit", "zero.csv", "--num", "0", "--den", "1"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(stderr(&o), "error: reading zero.csv: larger than the limit of 268435456 bytes\n");
+}

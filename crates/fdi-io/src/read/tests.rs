@@ -56,7 +56,7 @@ fn unknown_formats_say_what_is_supported() {
     let e = detect(Path::new("RadiationCoefficients.tec"), b"...\n...\n").unwrap_err();
     assert_eq!(
         e.to_string(),
-        "RadiationCoefficients.tec: unrecognised format: a `.tec` file without a Tecplot `VARIABLES` line (Capytaine's \
+        "RadiationCoefficients.tec: invalid Nemoh file: no Tecplot `VARIABLES` line (Capytaine's \
          Nemoh-style export writes `...` placeholders; read Capytaine's NetCDF instead)"
     );
     assert_eq!(
