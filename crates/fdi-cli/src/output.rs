@@ -18,6 +18,18 @@ pub(crate) fn stdout(text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Writes the JSON document `json` to stdout, every [`unsafe_char`] as a JSON escape
+/// (`\u001b`, `\u202e`): serde_json escapes only C0 controls, and those characters occur
+/// only inside strings, so the document stays valid and means the same.
+pub(crate) fn stdout_json(json: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(
+        escape(json, |c, out| out.push_str(&format!("\\u{:04x}", u32::from(c)))).as_bytes(),
+    )?;
+    out.flush()?;
+    Ok(())
+}
+
 /// Writes a one-line note to stderr.
 pub(crate) fn note(text: &str) {
     eprintln!("{}", sanitise(text));
@@ -38,13 +50,18 @@ fn unsafe_char(c: char) -> bool {
 
 /// `text` with every [`unsafe_char`] written as its Rust escape (`\u{1b}`).
 pub(crate) fn sanitise(text: &str) -> Cow<'_, str> {
+    escape(text, |c, out| out.extend(c.escape_unicode()))
+}
+
+/// `text` with every [`unsafe_char`] written by `write`.
+fn escape(text: &str, write: impl Fn(char, &mut String)) -> Cow<'_, str> {
     if !text.chars().any(unsafe_char) {
         return Cow::Borrowed(text);
     }
     let mut out = String::with_capacity(text.len() + 8);
     for c in text.chars() {
         if unsafe_char(c) {
-            out.extend(c.escape_unicode());
+            write(c, &mut out);
         } else {
             out.push(c);
         }
@@ -63,5 +80,15 @@ mod tests {
         assert_eq!(sanitise("x\ry\u{8}"), "x\\u{d}y\\u{8}");
         assert_eq!(sanitise("\u{202e}abc"), "\\u{202e}abc");
         assert_eq!(sanitise("line 1\n\tline 2 ρ ∞"), "line 1\n\tline 2 ρ ∞");
+    }
+
+    #[test]
+    fn json_keeps_valid_with_json_escapes() {
+        let json = serde_json::to_string(&["a\u{1b}b\u{85}\u{202e}c"]).unwrap();
+        let escaped =
+            super::escape(&json, |c, out| out.push_str(&format!("\\u{:04x}", u32::from(c))));
+        assert_eq!(escaped, "[\"a\\u001bb\\u0085\\u202ec\"]");
+        let back: Vec<String> = serde_json::from_str(&escaped).unwrap();
+        assert_eq!(back, ["a\u{1b}b\u{85}\u{202e}c"]);
     }
 }

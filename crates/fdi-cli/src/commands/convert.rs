@@ -21,7 +21,7 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
         output::note(&format!("note: {file}{at}: {} ({})", w.message, w.code));
     }
     if to_stdout {
-        output::stdout(&json)?;
+        output::stdout_json(&json)?;
     } else {
         super::wrote(&args.output, fdi_io::write_atomic(&args.output, json.as_bytes()))?;
     }

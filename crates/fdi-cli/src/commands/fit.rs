@@ -94,7 +94,7 @@ pub(crate) fn execute(
     model.validate().context("the model file failed its own validation")?;
     write_outputs(db, &data, &model, &identification, &config, &notes, outputs)?;
     if outputs.json {
-        output::stdout(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
+        output::stdout_json(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
     } else {
         let table = table::fit(&model, &identification, db, seconds, &notes, outputs.list_removed);
         output::stdout(&table)?;

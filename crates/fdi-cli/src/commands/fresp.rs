@@ -41,7 +41,7 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     let result = fdi_fit::fit(&data, &options).context("fit failed")?;
     let summary = Summary::new(&result, &data, &options);
     if args.json {
-        output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))
+        output::stdout_json(&(serde_json::to_string_pretty(&summary)? + "\n"))
     } else {
         output::stdout(&summary.human(path))
     }

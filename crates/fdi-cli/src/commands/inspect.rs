@@ -30,7 +30,7 @@ pub(crate) fn run(args: &InspectArgs) -> anyhow::Result<()> {
     };
     let report = view(&db, &survey, Path::new(&name), reader, &args.read);
     if args.json {
-        output::stdout(&(serde_json::to_string_pretty(&report)? + "\n"))
+        output::stdout_json(&(serde_json::to_string_pretty(&report)? + "\n"))
     } else {
         output::stdout(&report.text())
     }

@@ -174,6 +174,16 @@ fn text_from_the_file_is_printed_escaped() {
     let err = stderr(&o);
     assert!(!err.contains('\u{1b}'), "{err:?}");
     assert!(err.contains("evil \\u{1b}[2J\\u{d}text"), "{err}");
+    // JSON on stdout stays valid JSON, the same strings, escaped the JSON way.
+    write(d, "bidi.json", &json.replace("He\\u001b[31mave", "He\\u202eave\\u0085"));
+    for args in [&["inspect", "bidi.json", "--json"][..], &["convert", "bidi.json", "-o", "-"]] {
+        let o = fdi(d, args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let out = stdout(&o);
+        assert!(!out.contains(['\u{202e}', '\u{85}', '\u{1b}']), "{out:?}");
+        let v: Value = serde_json::from_str(&out).expect("valid JSON");
+        assert_eq!(v["dof_labels"][0], "He\u{202e}ave\u{85}", "{args:?}");
+    }
 }
 
 #[test]
