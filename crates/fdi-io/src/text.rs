@@ -302,13 +302,27 @@ pub(crate) fn check_size(n_dofs: usize, n_freqs: usize) -> Result<(), ReadError>
     }
 }
 
-/// A token or line shortened to at most 40 characters for an error message.
+/// A token or line shortened to at most 40 characters for an error message, control
+/// characters shown escaped (`\u{1b}`): the message quotes the file, and a front end may print
+/// it to a terminal.
 pub(crate) fn clip(text: &str) -> String {
     let text = text.trim();
-    match text.char_indices().nth(40) {
+    let shown = match text.char_indices().nth(40) {
         Some((idx, _)) => format!("{}...", &text[..idx]),
         None => text.to_string(),
+    };
+    if !shown.chars().any(char::is_control) {
+        return shown;
     }
+    let mut escaped = String::with_capacity(shown.len() + 8);
+    for c in shown.chars() {
+        if c.is_control() {
+            escaped.extend(c.escape_unicode());
+        } else {
+            escaped.push(c);
+        }
+    }
+    escaped
 }
 
 /// Formats a number for a message: shortest representation that round-trips.
@@ -360,6 +374,13 @@ mod tests {
             number("1.2.3", 9, "PER").unwrap_err().to_string(),
             "line 9: expected a number (PER), found `1.2.3`"
         );
+    }
+
+    #[test]
+    fn clipped_tokens_show_control_characters_escaped() {
+        assert_eq!(clip("a\u{1b}[2Jb"), "a\\u{1b}[2Jb");
+        assert_eq!(clip("  plain  "), "plain");
+        assert_eq!(clip(&"x".repeat(50)), format!("{}...", "x".repeat(40)));
     }
 
     #[test]
