@@ -13,9 +13,9 @@ mod report;
 use std::time::Instant;
 
 use anyhow::{Context, anyhow};
-use fdi_io::HydroDatabase;
 use fdi_io::config::FitConfig;
 use fdi_io::model::{ModelFile, SourceInfo};
+use fdi_io::{HydroDatabase, WarningCode};
 use fdi_radiation::pipeline::{self, Identification, PlanError};
 
 use crate::args::FitArgs;
@@ -32,8 +32,14 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
         // inside the identification.
         rayon::spawn(|| ());
     }
-    let db = super::read_database(&args.input, &settings.config.read_options())?.database;
-    let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
+    let read = super::read_database(&args.input, &settings.config.read_options())?;
+    // The table shows no reader warnings; this one says that the data may not be the run the
+    // user thinks (a `.out` of another run beside the `.1`), so it is printed before the fit.
+    for w in read.database.warnings.iter().filter(|w| w.code == WarningCode::BodyWithoutData) {
+        output::note(&format!("warning: {}: {} ({})", read.name, w.message, w.code));
+    }
+    let source = SourceInfo::from_read(&read);
+    let db = read.database;
     let executed = execute(&db, source, settings.config, &settings.outputs)?;
     Ok(if executed.model.verdict.as_deref() == Some("fail") { EXIT_FAILED_MODELS } else { 0 })
 }
@@ -88,7 +94,7 @@ pub(crate) fn execute(
     model.validate().context("the model file failed its own validation")?;
     write_outputs(db, &data, &model, &identification, &config, &notes, outputs)?;
     if outputs.json {
-        output::stdout(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
+        output::stdout_json(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
     } else {
         let table = table::fit(&model, &identification, db, seconds, &notes, outputs.list_removed);
         output::stdout(&table)?;

@@ -30,8 +30,7 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     if !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = read_bounded(path).with_context(|| format!("reading {}", path.display()))?;
     let samples = parse_csv(&text).map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
     if samples.response.iter().all(|h| h.norm() == 0.0) {
         bail!("{}: the response is zero at every frequency: nothing to fit", path.display());
@@ -55,10 +54,28 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     })?;
     let summary = Summary::new(&result, &data, &options);
     if args.json {
-        output::stdout(&(serde_json::to_string_pretty(&summary)? + "\n"))
+        output::stdout_json(&(serde_json::to_string_pretty(&summary)? + "\n"))
     } else {
         output::stdout(&summary.human(path))
     }
+}
+
+/// Largest frequency-response CSV read, bytes (256 MiB, the text limit of fdi-io's readers):
+/// a link to `/dev/zero` or an endless pipe fails instead of exhausting memory.
+const MAX_CSV_BYTES: u64 = 1 << 28;
+
+/// The text of `path`, at most [`MAX_CSV_BYTES`] (never more than one byte beyond is read).
+fn read_bounded(path: &Path) -> anyhow::Result<String> {
+    use std::io::Read as _;
+    if path.is_dir() {
+        bail!("is a directory, expected a file");
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)?.take(MAX_CSV_BYTES + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_CSV_BYTES {
+        bail!("larger than the limit of {MAX_CSV_BYTES} bytes");
+    }
+    Ok(text)
 }
 
 /// The JSON document of `fdi fresp fit --json`.
@@ -158,6 +175,8 @@ impl Summary {
 /// Parses `omega,re,im` (optional `weight`) CSV with a header naming the columns (any order, any case).
 /// Errors are `line: message` strings (the caller prefixes the path).
 fn parse_csv(text: &str) -> anyhow::Result<Samples> {
+    // A byte-order mark (spreadsheets write one) is not part of the header.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines =
         text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty());
     let Some((hline, header)) = lines.next() else {
