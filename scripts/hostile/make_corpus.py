@@ -145,6 +145,43 @@ def main():
     for f, w in enumerate(db["omega"]):
         rows.append(f"{w!r},3,3,{db['added_mass'][2][2][f]!r},{db['damping'][2][2][f]!r}")
     write("heave.csv", "\n".join(rows) + "\n")
+    # Item 9: a byte-order mark in front of a Nemoh file and of a fresp CSV.
+    fixtures = os.path.join(ROOT, "crates", "fdi-io", "tests", "data")
+    with open(os.path.join(fixtures, "nemoh", "v3", "results", "RadiationCoefficients.tec")) as f:
+        tec = f.read()
+    write("bom.tec", "\ufeff" + tec)
+    with open(os.path.join(OUT, "fresp.csv")) as f:
+        write("fresp-bom.csv", "\ufeff" + f.read())
+
+    # Item 10: zero bytes named .nc; a Nemoh file without rows; JSON without frequencies.
+    with open(os.path.join(OUT, "zeros.nc"), "wb") as f:
+        f.write(bytes(1024))
+    write("norows.tec", tec.splitlines()[0] + "\n")
+    empty = dict(db)
+    empty["omega"] = []
+    empty["added_mass"] = [[[] for _ in range(ndof)] for _ in range(ndof)]
+    empty["damping"] = [[[] for _ in range(ndof)] for _ in range(ndof)]
+    write("no-omega.json", json.dumps(empty, indent=1) + "\n")
+
+    # Item 8: VERES with a negative density and zero gravity; a CSV omega that overflows; CSV
+    # DOF labels repeated.
+    with open(os.path.join(fixtures, "veres", "v1-two-speeds.re7")) as f:
+        re7 = f.read()
+    env = "  0.10250000E+04  0.98100004E+01"
+    assert env in re7
+    write("negative-rho.re7", re7.replace(env, "  -0.10250000E+04  0.00000000E+00", 1))
+    with open(os.path.join(OUT, "heave.csv")) as f:
+        heave = f.read().splitlines()
+    write("overflow-omega.csv", "\n".join(heave[:5] + ["1e999,3,3,1e8,1e6"] + heave[5:]) + "\n")
+    write("repeated-labels.csv", "# dof_labels = a,a\n" + "\n".join(heave) + "\n")
+
+    # Item 13: an .out that says two bodies beside a one-body .1; a JSON whose warning carries an
+    # escape sequence (printed escaped, never raw).
+    write("nbody2.1", wamit_rows(db))
+    write("nbody2.out", " Body number: N=2\n")
+    escaped = dict(db)
+    escaped["warnings"] = [{"line": None, "code": "other", "message": "\u001b[2J\u001b[31mred"}]
+    write("escape.json", json.dumps(escaped, indent=1) + "\n")
     print(f"wrote {len(os.listdir(OUT))} files to {os.path.relpath(OUT, ROOT)}")
 
 

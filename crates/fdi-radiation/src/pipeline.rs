@@ -454,9 +454,28 @@ fn nothing_to_fit(n_couplings: usize, declared: usize, noise: usize) -> String {
     }
 }
 
+/// The failures grouped by message, each group's couplings listed (the first eight, then a
+/// count), so that a file whose 144 couplings fail alike gives one line, not 144.
 fn failure_list(failures: &[CouplingFailure]) -> String {
-    let list: Vec<String> =
-        failures.iter().map(|f| format!("{}-{}: {}", f.i + 1, f.k + 1, f.error)).collect();
+    let mut groups: Vec<(String, Vec<String>)> = Vec::new();
+    for f in failures {
+        let message = f.error.to_string();
+        let name = format!("{}-{}", f.i + 1, f.k + 1);
+        match groups.iter_mut().find(|g| g.0 == message) {
+            Some(g) => g.1.push(name),
+            None => groups.push((message, vec![name])),
+        }
+    }
+    let list: Vec<String> = groups
+        .iter()
+        .map(|(message, names)| {
+            let shown = names.iter().take(8).cloned().collect::<Vec<_>>().join(", ");
+            match names.len() {
+                n if n > 8 => format!("{shown} and {} more: {message}", n - 8),
+                _ => format!("{shown}: {message}"),
+            }
+        })
+        .collect();
     list.join("; ")
 }
 

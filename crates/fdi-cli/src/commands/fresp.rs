@@ -32,7 +32,7 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     }
     let text = read_bounded(path).with_context(|| format!("reading {}", path.display()))?;
     let samples = parse_csv(&text).map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
-    if samples.response.iter().all(|h| h.norm() == 0.0) {
+    if !samples.response.is_empty() && samples.response.iter().all(|h| h.norm() == 0.0) {
         bail!("{}: the response is zero at every frequency: nothing to fit", path.display());
     }
     let mut data = FrequencyResponse::new(samples.omega, samples.response)

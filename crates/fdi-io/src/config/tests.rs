@@ -187,6 +187,7 @@ fn a_directory_is_not_a_configuration() {
         FitConfig::load(dir.path()).unwrap_err(),
         ConfigError::Directory(dir.path().to_path_buf())
     );
+}
 
 /// `--config M.JSON` and `m.MSGPACK` are model files whatever the case of the extension.
 /// See: "Hostile and degenerate input", byte-order mark and extension case.
