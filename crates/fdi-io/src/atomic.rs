@@ -1,17 +1,30 @@
-//! Atomic file output: write a temporary file in the destination directory, then rename it over
-//! the destination, so a failed or interrupted write never leaves a partial file.
+//! Temporary files that become outputs by a rename, and what keeps them from outliving the run.
+//!
+//! Every temporary file is named `.fdi-<pid>-<random>.tmp` (a MAT-file `.fdi-<pid>-<random>.mat.tmp`)
+//! and is recorded, while it exists, in a process-wide registry: a front end's signal handler
+//! calls [`remove_temp_files`] so that an interrupted run leaves nothing behind, and a later run
+//! that stages into the same directory removes the temporary files of processes that no longer
+//! run ([`sweep_stale`]), which covers what even a handler cannot (SIGKILL, a power cut).
+//! [`write_atomic`] writes one file through an [`OutputSet`](crate::output::OutputSet).
 
-use std::io::Write;
-use std::path::Path;
+use std::io;
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::time::{Duration, SystemTime};
 
-use crate::error::{WriteError, WriteErrorKind};
+use crate::error::WriteError;
+use crate::output::OutputSet;
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory (so the rename
-/// stays on one file system), flushed to disk, then renamed over `path`.
+/// Writes `bytes` to `path` atomically, as an [`OutputSet`] of one file: a temporary file in the
+/// same directory (so the rename stays on one file system), flushed to disk, then renamed over
+/// `path`. A symbolic link is followed (the file it points to is replaced, the link stays); a
+/// character device, FIFO or socket is written directly.
 ///
 /// # Errors
-/// [`WriteErrorKind::Io`] naming `path` when the directory does not exist or is not writable, or
-/// the write or rename fails; the temporary file is then removed and `path` is unchanged.
+/// [`WriteErrorKind::Io`](crate::WriteErrorKind::Io) naming `path` when the directory does not
+/// exist or is not writable, or the write or rename fails; the temporary file is then removed and
+/// `path` is unchanged. [`WriteErrorKind::IsDirectory`](crate::WriteErrorKind::IsDirectory) when
+/// `path` is a directory.
 ///
 /// # Examples
 /// ```
@@ -22,38 +35,186 @@ use crate::error::{WriteError, WriteErrorKind};
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let fail = |what: &str, err: &std::io::Error| {
-        WriteError::new(WriteErrorKind::Io(format!("{what}: {err}"))).with_path(path)
-    };
-    let mut tmp = temp_file_in(dir, ".tmp")
-        .map_err(|e| fail(&format!("cannot create a temporary file in `{}`", dir.display()), &e))?;
-    tmp.write_all(bytes).map_err(|e| fail("cannot write", &e))?;
-    tmp.as_file().sync_all().map_err(|e| fail("cannot flush to disk", &e))?;
-    tmp.persist(path).map_err(|e| fail("cannot rename the temporary file into place", &e.error))?;
-    Ok(())
+    let mut set = OutputSet::new();
+    let slot = set.add(path)?;
+    set.stage(slot, bytes)?;
+    set.commit()
 }
 
-/// A temporary file in `dir` that becomes an ordinary output file when renamed: created with
-/// mode 0666 less the umask on Unix, like any file a program creates (tempfile's default, 0600,
-/// would leave model files unreadable to the rest of a team).
-pub(crate) fn temp_file_in(dir: &Path, suffix: &str) -> std::io::Result<tempfile::NamedTempFile> {
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".fdi-").suffix(suffix);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
+/// How old a dead process's temporary file must be before a later run removes it: a file of a
+/// run that has just died is left alone for a while, in case the pid test is wrong (a pid
+/// namespace other than the one `/proc` shows).
+pub(crate) const STALE_AGE: Duration = Duration::from_secs(300);
+
+/// The temporary files that exist now, and whether a signal handler has closed the registry.
+struct Registry {
+    /// Set by [`remove_temp_files`]: no temporary file is created after it.
+    closed: bool,
+    /// The live temporary files.
+    paths: Vec<PathBuf>,
+}
+
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry { closed: false, paths: Vec::new() });
+
+/// The registry, even after a thread panicked while holding it (it holds only paths).
+fn registry() -> MutexGuard<'static, Registry> {
+    REGISTRY.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Removes every temporary file this process has created and not yet renamed or removed, and
+/// refuses to create new ones from now on; returns how many were removed.
+///
+/// Meant for a signal handler (SIGINT, SIGTERM) that exits right after: a file renamed into
+/// place stays, a temporary file goes, and a write that starts afterwards fails instead of
+/// leaving a new one. It takes a lock, so call it from a thread (as `signal-hook`'s iterator
+/// runs handlers), not from inside an asynchronous signal handler.
+pub fn remove_temp_files() -> usize {
+    let mut reg = registry();
+    reg.closed = true;
+    let paths = std::mem::take(&mut reg.paths);
+    paths.iter().filter(|p| std::fs::remove_file(p).is_ok()).count()
+}
+
+/// A registered temporary file in the directory of an output: removed when dropped, unless it
+/// was renamed into place by [`TempFile::persist`].
+#[derive(Debug)]
+pub(crate) struct TempFile {
+    /// `None` once persisted (or while being dropped).
+    file: Option<tempfile::NamedTempFile>,
+}
+
+impl TempFile {
+    /// A new temporary file in `dir`, `.fdi-<pid>-<random><suffix>`, created with mode 0666 less
+    /// the umask on Unix, like any file a program creates (tempfile's default, 0600, would leave
+    /// model files unreadable to the rest of a team).
+    ///
+    /// Created and registered under the registry's lock, so that [`remove_temp_files`] sees
+    /// every file that exists.
+    pub(crate) fn new_in(dir: &Path, suffix: &str) -> io::Result<TempFile> {
+        let mut builder = tempfile::Builder::new();
+        let prefix = format!(".fdi-{}-", std::process::id());
+        builder.prefix(&prefix).suffix(suffix);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let mut reg = registry();
+        if reg.closed {
+            return Err(io::Error::new(io::ErrorKind::Interrupted, "interrupted by a signal"));
+        }
+        let file = builder.tempfile_in(dir)?;
+        reg.paths.push(file.path().to_path_buf());
+        Ok(TempFile { file: Some(file) })
     }
-    builder.tempfile_in(dir)
+
+    /// The temporary file's path.
+    pub(crate) fn path(&self) -> &Path {
+        self.file.as_ref().map_or(Path::new(""), |f| f.path())
+    }
+
+    /// The open file, for writing.
+    pub(crate) fn as_file_mut(&mut self) -> io::Result<&mut std::fs::File> {
+        self.file.as_mut().map(|f| f.as_file_mut()).ok_or_else(gone)
+    }
+
+    /// Renames the file over `dest`; on failure the temporary file is removed.
+    pub(crate) fn persist(mut self, dest: &Path) -> io::Result<()> {
+        let file = self.file.take().ok_or_else(gone)?;
+        let path = file.path().to_path_buf();
+        let mut reg = registry();
+        let result = match file.persist(dest) {
+            Ok(_) => Ok(()),
+            // Dropping the returned file removes it.
+            Err(e) => Err(e.error),
+        };
+        reg.paths.retain(|p| *p != path);
+        result
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if let Some(file) = self.file.take() {
+            let path = file.path().to_path_buf();
+            let mut reg = registry();
+            drop(file);
+            reg.paths.retain(|p| *p != path);
+        }
+    }
+}
+
+fn gone() -> io::Error {
+    io::Error::other("the temporary file is gone")
+}
+
+/// The pid in a temporary file name `.fdi-<pid>-<random>.tmp` (or `...mat.tmp`), if it is one.
+fn temp_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(".fdi-")?.strip_suffix(".tmp")?;
+    let (pid, random) = rest.split_once('-')?;
+    if random.is_empty() || pid.is_empty() || !pid.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    pid.parse().ok()
+}
+
+/// Whether process `pid` certainly no longer runs: `/proc/<pid>` is absent while `/proc/self`
+/// is there (Linux). Elsewhere nothing is certain, and nothing is removed.
+fn is_dead(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    proc.join("self").exists() && !proc.join(pid.to_string()).exists()
+}
+
+/// Removes the temporary files of dead processes from `dir`: regular files named
+/// `.fdi-<pid>-<random>.tmp` whose pid is not this process and no longer runs, last modified at
+/// least [`STALE_AGE`] ago. Nothing else is touched; failures are ignored (the directory is only
+/// being tidied). Returns the files removed.
+pub(crate) fn sweep_stale(dir: &Path) -> Vec<PathBuf> {
+    sweep_stale_at(dir, SystemTime::now(), STALE_AGE, is_dead)
+}
+
+/// [`sweep_stale`] with the clock, the age and the pid test given (for tests).
+fn sweep_stale_at(
+    dir: &Path,
+    now: SystemTime,
+    age: Duration,
+    dead: impl Fn(u32) -> bool,
+) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else { return Vec::new() };
+    let own = std::process::id();
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temp_pid) else { continue };
+        if pid == own || !dead(pid) {
+            continue;
+        }
+        // `DirEntry::metadata` does not follow a symbolic link: only regular files go.
+        let Ok(meta) = entry.metadata() else { continue };
+        let old = meta
+            .modified()
+            .ok()
+            .and_then(|m| now.duration_since(m).ok())
+            .is_some_and(|elapsed| elapsed >= age);
+        if meta.is_file() && old && std::fs::remove_file(entry.path()).is_ok() {
+            removed.push(entry.path());
+        }
+    }
+    removed
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
 
     #[cfg(unix)]
     #[test]
@@ -80,9 +241,7 @@ mod tests {
         write_atomic(&path, b"first").unwrap();
         write_atomic(&path, b"second").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"second");
-        let names: Vec<_> =
-            std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(names, [std::ffi::OsString::from("db.json")]);
+        assert_eq!(names(dir.path()), ["db.json"]);
     }
 
     #[test]
@@ -90,26 +249,88 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("no-such-dir").join("db.json");
         let e = write_atomic(&path, b"x").unwrap_err();
-        let shown = e.to_string();
         let want = format!(
-            "{}: cannot create a temporary file in `{}`: ",
+            "{}: the directory `{}` does not exist",
             path.display(),
             path.parent().unwrap().display()
         );
-        assert!(shown.starts_with(&want), "{shown}");
+        assert_eq!(e.to_string(), want);
         assert!(!path.exists());
     }
 
     #[test]
-    fn failed_write_keeps_the_old_file() {
-        // A directory in the way of the rename: the old content (none) stays, no temp file left.
+    fn a_directory_in_the_way_is_named_and_kept() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("taken");
         std::fs::create_dir(&path).unwrap();
         std::fs::write(path.join("inside"), b"keep").unwrap();
         let e = write_atomic(&path, b"x").unwrap_err();
-        assert!(e.to_string().contains("cannot rename the temporary file into place"), "{e}");
+        assert_eq!(e.to_string(), format!("{}: is a directory", path.display()));
         assert_eq!(std::fs::read(path.join("inside")).unwrap(), b"keep");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert_eq!(names(dir.path()), ["taken"]);
+    }
+
+    #[test]
+    fn temp_files_carry_the_pid_and_are_removed_when_dropped() {
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = TempFile::new_in(dir.path(), ".tmp").unwrap();
+        let name = tmp.path().file_name().unwrap().to_str().unwrap().to_string();
+        assert_eq!(temp_pid(&name), Some(std::process::id()), "{name}");
+        assert!(registry().paths.iter().any(|p| p == tmp.path()));
+        let path = tmp.path().to_path_buf();
+        drop(tmp);
+        assert!(!path.exists());
+        assert!(!registry().paths.contains(&path));
+    }
+
+    #[test]
+    fn temp_names_are_recognised_and_nothing_else() {
+        assert_eq!(temp_pid(".fdi-123-abcDEF.tmp"), Some(123));
+        assert_eq!(temp_pid(".fdi-123-abcDEF.mat.tmp"), Some(123));
+        for other in [".fdi-abcdef.tmp", ".fdi--x.tmp", ".fdi-12-.tmp", "fdi-1-a.tmp", ".fdi-1-a"] {
+            assert_eq!(temp_pid(other), None, "{other}");
+        }
+    }
+
+    #[test]
+    fn stale_temp_files_of_dead_processes_are_removed_and_nothing_else() {
+        if !Path::new("/proc/self").exists() {
+            eprintln!("note: no /proc here: dead processes cannot be told; the sweep is skipped");
+            return;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        // pid 4999999 is above Linux's PID_MAX_LIMIT (2²²): no process has it.
+        let dead = 4_999_999u32;
+        let old = SystemTime::now() - Duration::from_secs(3600);
+        let touch = |name: &str, when: SystemTime| {
+            let f = std::fs::File::create(d.join(name)).unwrap();
+            f.set_modified(when).unwrap();
+        };
+        touch(&format!(".fdi-{dead}-aB3xYz.tmp"), old);
+        touch(&format!(".fdi-{dead}-q9.mat.tmp"), old);
+        // A dead process's fresh file, this process's old file, files of other names.
+        touch(&format!(".fdi-{dead}-fresh1.tmp"), SystemTime::now());
+        touch(&format!(".fdi-{}-mine12.tmp", std::process::id()), old);
+        touch(".fdi-Ab12Cd.tmp", old);
+        touch("model.json", old);
+        touch(&format!(".fdi-{dead}-aB3xYz.tmp.bak"), old);
+        std::fs::create_dir(d.join(format!(".fdi-{dead}-dir.tmp"))).unwrap();
+        let removed = sweep_stale(d);
+        assert_eq!(removed.len(), 2, "{removed:?}");
+        let mut kept = vec![
+            format!(".fdi-{dead}-aB3xYz.tmp.bak"),
+            format!(".fdi-{dead}-dir.tmp"),
+            format!(".fdi-{dead}-fresh1.tmp"),
+            format!(".fdi-{}-mine12.tmp", std::process::id()),
+            ".fdi-Ab12Cd.tmp".to_string(),
+            "model.json".to_string(),
+        ];
+        kept.sort();
+        assert_eq!(names(d), kept);
+        // A live pid is never swept, however old its file.
+        touch(".fdi-1-init00.tmp", old);
+        sweep_stale_at(d, SystemTime::now(), STALE_AGE, |_| false);
+        assert!(d.join(".fdi-1-init00.tmp").exists());
     }
 }

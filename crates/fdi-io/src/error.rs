@@ -180,6 +180,35 @@ pub enum WriteErrorKind {
         /// The encoder's message.
         detail: String,
     },
+    /// An output target is an input of the same run (the same path, or the same file through
+    /// a link).
+    #[error("refusing to overwrite the input {}{}", .input.display(), same_file_note(.input, .output))]
+    IsInput {
+        /// The input, as given.
+        input: PathBuf,
+        /// The output target, as given.
+        output: PathBuf,
+    },
+    /// Two outputs of one run are the same file.
+    #[error("{} and {} are the same file", .first.display(), .second.display())]
+    SameOutput {
+        /// The output named first.
+        first: PathBuf,
+        /// The output named second.
+        second: PathBuf,
+    },
+    /// An output target is a directory.
+    #[error("is a directory")]
+    IsDirectory,
+}
+
+/// ` (out.json is the same file)` when the output names the input by another path.
+fn same_file_note(input: &std::path::Path, output: &std::path::Path) -> String {
+    if input == output {
+        String::new()
+    } else {
+        format!(" ({} is the same file)", output.display())
+    }
 }
 
 impl WriteError {
@@ -243,6 +272,9 @@ impl From<WriteError> for ReadError {
             WriteErrorKind::Inconsistent(m) => ReadErrorKind::Inconsistent(m),
             WriteErrorKind::UnknownSchema(m) => ReadErrorKind::UnknownFormat(m),
             WriteErrorKind::Unsupported(m) => ReadErrorKind::Unsupported(m),
+            k @ (WriteErrorKind::IsInput { .. }
+            | WriteErrorKind::SameOutput { .. }
+            | WriteErrorKind::IsDirectory) => ReadErrorKind::Io(k.to_string()),
         };
         ReadError { path: e.path, line: None, kind }
     }

@@ -22,7 +22,10 @@
 //!
 //! No reader converts conventions; [`convention`] holds the explicit, named conversions
 //! (z-up to z-down axes, VERES to Fossen axes, force/motion transpose, reference point).
-//! Files are written with [`write_atomic`] (temporary file, then rename).
+//! Files are written through an [`output::OutputSet`]: every output of a run staged in a
+//! temporary file beside its target and renamed into place together, special files (a FIFO,
+//! `/dev/null`) written directly, inputs never overwritten; [`write_atomic`] is the set of one
+//! file, and [`remove_temp_files`] is for a front end's signal handler.
 //!
 //! # Example
 //! ```
@@ -68,6 +71,7 @@ pub mod mat;
 pub mod model;
 pub mod nemoh;
 pub mod neutral;
+pub mod output;
 mod read;
 pub mod recon;
 mod table;
@@ -77,7 +81,7 @@ mod text;
 pub mod veres;
 pub mod wamit;
 
-pub use atomic::write_atomic;
+pub use atomic::{remove_temp_files, write_atomic};
 pub use database::{
     Coefficients, Format, HydroDatabase, Matrix, RhoSource, Source, Warning, WarningCode,
 };

@@ -211,14 +211,15 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Wr
         _ => Path::new("."),
     };
     let io = |detail: String| WriteError::new(WriteErrorKind::Io(detail)).with_path(path);
-    let tmp = crate::atomic::temp_file_in(dir, ".mat.tmp")
-        .map_err(|e| WriteError::io(path, &e))?
-        .into_temp_path();
-    let tmp_str =
-        tmp.to_str().ok_or_else(|| io(format!("temporary path {} is not UTF-8", tmp.display())))?;
+    let tmp =
+        crate::atomic::TempFile::new_in(dir, ".mat.tmp").map_err(|e| WriteError::io(path, &e))?;
+    let tmp_str = tmp
+        .path()
+        .to_str()
+        .ok_or_else(|| io(format!("temporary path {} is not UTF-8", tmp.path().display())))?;
     matrw::save_matfile_v7(tmp_str, file, false)
         .map_err(|e| io(format!("writing the MAT-file: {e:?}")))?;
-    let bytes = std::fs::read(&tmp).map_err(|e| WriteError::io(path, &e))?;
+    let bytes = std::fs::read(tmp.path()).map_err(|e| WriteError::io(path, &e))?;
     let expected =
         (cells(model), (model.n_dofs, model.n_dofs, model.ma.iter().flatten().copied().collect()));
     if read_back(&bytes, name, model.n_dofs).as_ref() != Some(&expected) {
@@ -226,7 +227,7 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Wr
             "the MAT-file written does not read back to the model (incomplete write?)".into()
         ));
     }
-    std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| WriteError::io(path, &e))?;
-    tmp.persist(path).map_err(|e| WriteError::io(path, &e.error))?;
-    Ok(())
+    // The checked bytes go through the one output path (a FIFO or a link is handled there).
+    drop(tmp);
+    crate::atomic::write_atomic(path, &bytes)
 }

@@ -508,3 +508,20 @@ pub fn read_model(path: &Path) -> Result<ModelFile, ReadError> {
 pub fn write_model(path: &Path, model: &ModelFile) -> Result<(), WriteError> {
     if is_msgpack_path(path) { write_msgpack(path, model) } else { write_json(path, model) }
 }
+
+/// The bytes [`write_model`] writes to `path`: MessagePack for a `.msgpack` (or `.mpk`) name,
+/// else JSON; for staging into an [`OutputSet`](crate::output::OutputSet).
+///
+/// # Errors
+/// As [`to_json_string`], or [`WriteErrorKind::Serialize`] from MessagePack; the error names
+/// `path`.
+pub fn to_bytes_for(path: &Path, model: &ModelFile) -> Result<Vec<u8>, WriteError> {
+    let bytes = if is_msgpack_path(path) {
+        model.validate().and_then(|()| {
+            rmp_serde::to_vec_named(model).map_err(|e| WriteError::serialize("model", e))
+        })
+    } else {
+        to_json_string(model).map(String::into_bytes)
+    };
+    bytes.map_err(|e| e.with_path(path))
+}
