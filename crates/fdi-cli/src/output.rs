@@ -12,6 +12,22 @@ pub(crate) fn stdout(text: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Writes `bytes` to stdout (an output file given as `-`).
+pub(crate) fn stdout_bytes(bytes: &[u8]) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(bytes)?;
+    out.flush()?;
+    Ok(())
+}
+
+/// Writes `text` to stderr (the table, when stdout carries an output file).
+pub(crate) fn stderr(text: &str) -> anyhow::Result<()> {
+    let mut err = std::io::stderr().lock();
+    err.write_all(text.as_bytes())?;
+    err.flush()?;
+    Ok(())
+}
+
 /// Writes a one-line note to stderr.
 pub(crate) fn note(text: &str) {
     eprintln!("{text}");

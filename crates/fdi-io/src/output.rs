@@ -330,49 +330,54 @@ const MAX_LINKS: usize = 40;
 
 /// Finds what `path` is and how it is to be written.
 fn resolve(path: &Path) -> Result<Entry, WriteError> {
+    let examine = |e: std::io::Error| io_error(format!("cannot examine the target: {}", lower(&e)));
+    match std::fs::symlink_metadata(path) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return new_file(path, path),
+        Err(e) => return Err(examine(e)),
+        Ok(_) => {}
+    }
+    // Followed by the kernel, which also knows the links of `/proc/self/fd` (`/dev/stdout`).
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return new_file(path, &follow_dangling(path)?);
+        }
+        Err(e) => return Err(examine(e)),
+    };
+    if meta.is_dir() {
+        return Err(WriteError::new(WriteErrorKind::IsDirectory));
+    }
+    let id = FileId::of(path, &meta);
+    let requested = path.to_path_buf();
+    let (kind, dest) = if meta.is_file() {
+        let real = std::fs::canonicalize(path).map_err(examine)?;
+        (TargetKind::Regular, Dest::Replace { path: real })
+    } else {
+        (TargetKind::Special, Dest::Direct { path: requested.clone() })
+    };
+    Ok(Entry { requested, kind, dest, id, staged: None })
+}
+
+/// The path a dangling symbolic link `path` names at the end of its chain.
+fn follow_dangling(path: &Path) -> Result<PathBuf, WriteError> {
     let mut target = path.to_path_buf();
     for _ in 0..MAX_LINKS {
-        let meta = match std::fs::symlink_metadata(&target) {
-            Ok(m) => m,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return new_file(path, target),
-            Err(e) => return Err(io_error(format!("cannot examine the target: {}", lower(&e)))),
-        };
-        if meta.file_type().is_symlink() {
-            let link = std::fs::read_link(&target)
-                .map_err(|e| io_error(format!("cannot read the link: {}", lower(&e))))?;
-            target = parent(&target).join(link);
-            continue;
-        }
-        let id = FileId::of(&target, &meta);
-        let requested = path.to_path_buf();
-        if meta.is_dir() {
-            return Err(WriteError::new(WriteErrorKind::IsDirectory));
-        }
-        return Ok(if meta.is_file() {
-            Entry {
-                requested,
-                kind: TargetKind::Regular,
-                dest: Dest::Replace { path: target },
-                id,
-                staged: None,
+        match std::fs::symlink_metadata(&target) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let link = std::fs::read_link(&target)
+                    .map_err(|e| io_error(format!("cannot read the link: {}", lower(&e))))?;
+                target = parent(&target).join(link);
             }
-        } else {
-            Entry {
-                requested,
-                kind: TargetKind::Special,
-                dest: Dest::Direct { path: target },
-                id,
-                staged: None,
-            }
-        });
+            _ => return Ok(target),
+        }
     }
     Err(io_error("too many levels of symbolic links"))
 }
 
 /// A target that does not exist yet, `target` once symbolic links are followed: its directory
 /// must exist.
-fn new_file(path: &Path, target: PathBuf) -> Result<Entry, WriteError> {
-    let dir = parent(&target);
+fn new_file(path: &Path, target: &Path) -> Result<Entry, WriteError> {
+    let dir = parent(target);
     let dir_meta = std::fs::metadata(dir);
     if !dir_meta.as_ref().is_ok_and(std::fs::Metadata::is_dir) {
         let what = if dir_meta.is_ok() { "is not a directory" } else { "does not exist" };
@@ -381,12 +386,12 @@ fn new_file(path: &Path, target: PathBuf) -> Result<Entry, WriteError> {
     let canonical_dir = std::fs::canonicalize(dir).unwrap_or_else(|_| dir.to_path_buf());
     let id = FileId::Path(match target.file_name() {
         Some(name) => canonical_dir.join(name),
-        None => target.clone(),
+        None => target.to_path_buf(),
     });
     Ok(Entry {
         requested: path.to_path_buf(),
         kind: TargetKind::New,
-        dest: Dest::Replace { path: target },
+        dest: Dest::Replace { path: target.to_path_buf() },
         id,
         staged: None,
     })

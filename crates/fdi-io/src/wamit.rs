@@ -229,6 +229,13 @@ pub fn parse_cfg(text: &str) -> Result<CfgInfo, ReadError> {
     Ok(info)
 }
 
+/// The files of the same run beside a WAMIT `.1` file that exist: `<root>.out`, `<root>.cfg`
+/// (both read with it) and `<root>.hst` (hydrostatics), in either case of the extension. A
+/// front end protects them from being overwritten by an output.
+pub fn companion_files(path: &Path) -> Vec<PathBuf> {
+    ["out", "cfg", "hst"].into_iter().filter_map(|ext| sibling(path, ext)).collect()
+}
+
 /// `<root>.<ext>` (or upper-case `<ext>`) beside `path`, when it exists.
 fn sibling(path: &Path, ext: &str) -> Option<PathBuf> {
     [ext.to_string(), ext.to_ascii_uppercase()]

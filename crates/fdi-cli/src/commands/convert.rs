@@ -6,26 +6,32 @@
 use fdi_io::{Format, HydroDatabase};
 
 use super::inspect::rho_source;
+use super::targets::Targets;
 use crate::args::ConvertArgs;
 use crate::output;
 use crate::render::fmt::{Style::Text, sig};
 
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
+    // The target is resolved before the input is read: `-o INPUT` fails at once.
+    let mut targets = Targets::new(&[&args.input])?;
+    let target = targets.add("-o", &args.output)?;
     let fdi_io::Read { database: db, reader, .. } =
         super::read_database(&args.input, &crate::options::read_options(&args.read))?;
+    if reader == Format::Wamit {
+        for companion in fdi_io::wamit::companion_files(&args.input) {
+            targets.protect(&companion)?;
+        }
+    }
     let json = fdi_io::neutral::to_json(&db)?;
-    let to_stdout = args.output.as_os_str() == "-";
+    let to_stdout = targets.writes_stdout();
     let file = args.input.display();
     for w in &db.warnings {
         let at = w.line.map(|l| format!(":{l}")).unwrap_or_default();
         output::note(&format!("note: {file}{at}: {} ({})", w.message, w.code));
     }
-    if to_stdout {
-        output::stdout(&json)?;
-    } else {
-        super::wrote(&args.output, fdi_io::write_atomic(&args.output, json.as_bytes()))?;
-    }
+    targets.stage(&target, json.into_bytes())?;
+    targets.commit()?;
     let target = if to_stdout { "stdout".to_string() } else { args.output.display().to_string() };
     output::note(&format!("wrote {target}: {}", summary(&db, reader, args)));
     Ok(())

@@ -11,7 +11,7 @@ use fdi_io::model::{SourceInfo, sha256_hex};
 
 use fdi_io::config::FitConfig;
 
-use super::fit::execute;
+use super::fit::{FitTargets, execute};
 use crate::args::DemoArgs;
 use crate::options::Outputs;
 use crate::output;
@@ -42,7 +42,8 @@ pub(crate) fn run(args: &DemoArgs) -> anyhow::Result<()> {
         single_thread: false,
         list_removed: false,
     };
-    let done = execute(&db, source, config, &outputs)?;
+    let targets = FitTargets::resolve(&outputs, &[])?;
+    let done = execute(&db, source, config, &outputs, targets)?;
     let show = |p: &str| Path::new(dir).join(p).display().to_string();
     output::stdout(&format!(
         "identified {} couplings in {:.1} ms; wrote {}, {} and {}\nopen the report in a browser: {}\n",

@@ -10,6 +10,7 @@
 
 mod report;
 
+use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, anyhow};
@@ -18,6 +19,7 @@ use fdi_io::config::FitConfig;
 use fdi_io::model::{ModelFile, SourceInfo};
 use fdi_radiation::pipeline::{self, Identification, PlanError};
 
+use super::targets::{Target, Targets};
 use crate::args::FitArgs;
 use crate::error::{EXIT_FAILED_MODELS, usage};
 use crate::options::{self, Outputs, config_error};
@@ -27,14 +29,25 @@ use crate::render::table;
 /// Runs `fdi fit`; the exit code is 0, or [`EXIT_FAILED_MODELS`] when some coupling failed.
 pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
     let settings = options::fit(args)?;
+    // The outputs are resolved before any work: an input, a directory or two outputs naming one
+    // file fail now, not after the fit.
+    let mut inputs = vec![args.input.as_path()];
+    inputs.extend(args.config.as_deref());
+    let mut targets = FitTargets::resolve(&settings.outputs, &inputs)?;
     if !settings.outputs.single_thread {
         // Start the worker threads now, so that they are up while the file is read rather than
         // inside the identification.
         rayon::spawn(|| ());
     }
-    let db = super::read_database(&args.input, &settings.config.read_options())?.database;
+    let read = super::read_database(&args.input, &settings.config.read_options())?;
+    if read.reader == fdi_io::Format::Wamit {
+        for companion in fdi_io::wamit::companion_files(&args.input) {
+            targets.targets.protect(&companion)?;
+        }
+    }
+    let db = read.database;
     let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
-    let executed = execute(&db, source, settings.config, &settings.outputs)?;
+    let executed = execute(&db, source, settings.config, &settings.outputs, targets)?;
     Ok(if executed.model.verdict.as_deref() == Some("fail") { EXIT_FAILED_MODELS } else { 0 })
 }
 
@@ -47,12 +60,49 @@ pub(crate) struct Executed {
     pub(crate) seconds: f64,
 }
 
-/// Identifies the couplings of `db` as `config` says and writes `outputs`.
+/// The output targets of `fdi fit` (and `fdi demo`), resolved before any work.
+#[derive(Debug)]
+pub(crate) struct FitTargets {
+    /// The set they belong to.
+    targets: Targets,
+    /// `-o`.
+    model: Option<Target>,
+    /// `--hydrodyn`.
+    hydrodyn: Option<Target>,
+    /// `--report`.
+    report: Option<Target>,
+}
+
+impl FitTargets {
+    /// Resolves the targets of `outputs`, none of which may overwrite `inputs`; at most one may
+    /// be `-` (stdout), and none with `--json`, which prints the model there.
+    pub(crate) fn resolve(outputs: &Outputs, inputs: &[&Path]) -> anyhow::Result<FitTargets> {
+        let mut targets = Targets::new(inputs)?;
+        let model = add(&mut targets, "-o", outputs.model.as_deref())?;
+        let hydrodyn = add(&mut targets, "--hydrodyn", outputs.hydrodyn.as_deref())?;
+        let report = add(&mut targets, "--report", outputs.report.as_deref())?;
+        if let (true, Some(flag)) = (outputs.json, targets.stdout_flag()) {
+            return Err(usage(format!("--json and {flag} - both write to stdout")));
+        }
+        Ok(FitTargets { targets, model, hydrodyn, report })
+    }
+}
+
+fn add(
+    targets: &mut Targets,
+    flag: &'static str,
+    path: Option<&Path>,
+) -> anyhow::Result<Option<Target>> {
+    path.map(|p| targets.add(flag, p)).transpose()
+}
+
+/// Identifies the couplings of `db` as `config` says and writes `outputs` to `targets`.
 pub(crate) fn execute(
     db: &HydroDatabase,
     source: SourceInfo,
     mut config: FitConfig,
     outputs: &Outputs,
+    targets: FitTargets,
 ) -> anyhow::Result<Executed> {
     let file = source.file.clone();
     let data = db.to_matrix_data()?;
@@ -86,17 +136,23 @@ pub(crate) fn execute(
     );
     model.notes = notes.clone();
     model.validate().context("the model file failed its own validation")?;
-    write_outputs(db, &data, &model, &identification, &config, &notes, outputs)?;
+    let to_stdout = targets.targets.writes_stdout();
+    write_outputs(db, &data, &model, &identification, &config, &notes, targets)?;
     if outputs.json {
         output::stdout(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
     } else {
         let table = table::fit(&model, &identification, db, seconds, &notes, outputs.list_removed);
-        output::stdout(&table)?;
+        // stdout carries an output file (`-o -`): the table goes to stderr.
+        if to_stdout { output::stderr(&table)? } else { output::stdout(&table)? }
     }
     Ok(Executed { model, seconds })
 }
 
-/// Writes the model file, the HydroDyn file and the report, as asked.
+/// Writes the model file, the HydroDyn file and the report, as asked: all of them or none.
+///
+/// Everything that can fail (the `.ss` blocks of a model HydroDyn cannot take, the report,
+/// serialisation, the temporary files beside the targets) happens before the commit renames the
+/// first file into place.
 fn write_outputs(
     db: &HydroDatabase,
     data: &fdi_radiation::MatrixData,
@@ -104,12 +160,16 @@ fn write_outputs(
     identification: &Identification,
     config: &FitConfig,
     notes: &[String],
-    outputs: &Outputs,
+    targets: FitTargets,
 ) -> anyhow::Result<()> {
-    if let Some(path) = &outputs.model {
-        super::wrote(path, fdi_io::model::write_model(path, model))?;
+    let FitTargets { mut targets, model: model_target, hydrodyn, report } = targets;
+    if let Some(t) = &model_target {
+        let bytes = fdi_io::model::to_bytes_for(t.path(), model)
+            .with_context(|| format!("writing {}", t.path().display()))?;
+        targets.stage(t, bytes)?;
     }
-    if let Some(path) = &outputs.hydrodyn {
+    if let Some(t) = &hydrodyn {
+        let path = t.path();
         let ss = model.state_space.as_ref().ok_or_else(|| anyhow!("no state space to write"))?;
         let blocks = fdi_io::hydrodyn::StateSpaceBlocks::from_state_space(ss, db.n_dofs())
             .with_context(|| format!("writing {}", path.display()))?;
@@ -118,15 +178,17 @@ fn write_outputs(
             env!("CARGO_PKG_VERSION"),
             model.source.file
         );
-        super::wrote(path, fdi_io::hydrodyn::write_ss(path, &title, &blocks))?;
+        let text = fdi_io::hydrodyn::to_ss_string(&title, &blocks)
+            .with_context(|| format!("writing {}", path.display()))?;
+        targets.stage(t, text.into_bytes())?;
     }
-    if let Some(path) = &outputs.report {
+    if let Some(t) = &report {
         let diagnostics = pipeline::diagnostics(data, identification);
         let view = report::view(model, identification, &diagnostics, config, notes.to_vec());
         let html = crate::render::html::render_html(&view);
-        super::wrote(path, fdi_io::write_atomic(path, html.as_bytes()))?;
+        targets.stage(t, html.into_bytes())?;
     }
-    Ok(())
+    targets.commit()
 }
 
 /// A plan error with its exit class and, where the data are at fault, the file named.

@@ -5,10 +5,9 @@ mod demo;
 mod fit;
 mod fresp;
 mod inspect;
+mod targets;
 
 use std::path::Path;
-
-use anyhow::Context;
 
 use crate::args::{Cli, Command, FrespCommand};
 use crate::error::usage;
@@ -42,12 +41,4 @@ pub(crate) fn read_database(
             e.into()
         }
     })
-}
-
-/// Adds the path to an error from writing an output file.
-pub(crate) fn wrote<E>(path: &Path, r: Result<(), E>) -> anyhow::Result<()>
-where
-    E: std::error::Error + Send + Sync + 'static,
-{
-    r.with_context(|| format!("writing {}", path.display()))
 }

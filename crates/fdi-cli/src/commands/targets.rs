@@ -1,0 +1,143 @@
+//! The output targets of a command: resolved before any work, staged, committed together.
+//!
+//! A thin layer over [`fdi_io::output::OutputSet`] that knows the flags: `-` is stdout for every
+//! output option (at most one of them), and the library's refusals become usage errors that
+//! name the flags (exit 2). Bytes for stdout are printed after the files are committed.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
+use fdi_io::output::{OutputSet, Slot};
+use fdi_io::{WriteError, WriteErrorKind};
+
+use crate::error::usage;
+use crate::output;
+
+/// Where one output goes.
+#[derive(Debug, Clone)]
+pub(crate) struct Target {
+    /// The option that named it (`-o`, `--hydrodyn`, ...).
+    flag: &'static str,
+    /// The path as given (`-` for stdout).
+    path: PathBuf,
+    /// Its slot in the set; `None` for stdout.
+    slot: Option<Slot>,
+}
+
+impl Target {
+    /// The path as given on the command line (`-` for stdout).
+    pub(crate) fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// The outputs of one run.
+#[derive(Debug, Default)]
+pub(crate) struct Targets {
+    set: OutputSet,
+    /// Every target added, in order (for the messages that name two flags).
+    added: Vec<Target>,
+    /// What goes to stdout, once staged.
+    stdout: Option<Vec<u8>>,
+}
+
+impl Targets {
+    /// A set whose outputs may not overwrite `inputs` (those that exist).
+    pub(crate) fn new(inputs: &[&Path]) -> anyhow::Result<Targets> {
+        let mut t = Targets::default();
+        for input in inputs {
+            t.protect(input)?;
+        }
+        Ok(t)
+    }
+
+    /// Adds `input` to the files no output may overwrite.
+    pub(crate) fn protect(&mut self, input: &Path) -> anyhow::Result<()> {
+        self.set.protect(input).map_err(|e| self.error(e, input))
+    }
+
+    /// Resolves the target `path` of option `flag`; `-` is stdout, and so are the names of
+    /// stdout in `/dev` and `/proc` (written to a file opened anew, the model would overwrite
+    /// what the shell redirected stdout to, and be overwritten by the table).
+    pub(crate) fn add(&mut self, flag: &'static str, path: &Path) -> anyhow::Result<Target> {
+        let is_stdout = ["-", "/dev/stdout", "/dev/fd/1", "/proc/self/fd/1"]
+            .iter()
+            .any(|s| path == Path::new(s));
+        let slot = if is_stdout {
+            if let Some(other) = self.added.iter().find(|t| t.slot.is_none()) {
+                return Err(usage(format!(
+                    "only one output can be `-` (stdout): {} and {flag} both are",
+                    other.flag
+                )));
+            }
+            None
+        } else {
+            Some(self.set.add(path).map_err(|e| error(&self.added, e, path, flag))?)
+        };
+        let target = Target { flag, path: path.to_path_buf(), slot };
+        self.added.push(target.clone());
+        Ok(target)
+    }
+
+    /// Whether some output goes to stdout.
+    pub(crate) fn writes_stdout(&self) -> bool {
+        self.added.iter().any(|t| t.slot.is_none())
+    }
+
+    /// The flag of the output that goes to stdout, if one does.
+    pub(crate) fn stdout_flag(&self) -> Option<&'static str> {
+        self.added.iter().find(|t| t.slot.is_none()).map(|t| t.flag)
+    }
+
+    /// Stages the bytes of `target` (a temporary file beside it, or memory for stdout and
+    /// special files).
+    pub(crate) fn stage(&mut self, target: &Target, bytes: Vec<u8>) -> anyhow::Result<()> {
+        match target.slot {
+            None => {
+                self.stdout = Some(bytes);
+                Ok(())
+            }
+            Some(slot) => self.set.stage(slot, &bytes).map_err(|e| self.error(e, &target.path)),
+        }
+    }
+
+    /// Puts every file in place, then prints what goes to stdout.
+    pub(crate) fn commit(self) -> anyhow::Result<()> {
+        let Targets { set, added, stdout } = self;
+        set.commit().map_err(|e| {
+            let path = e.path.clone().unwrap_or_default();
+            error(&added, e, &path, "")
+        })?;
+        if let Some(bytes) = stdout {
+            output::stdout_bytes(&bytes)?;
+        }
+        Ok(())
+    }
+
+    fn error(&self, e: WriteError, path: &Path) -> anyhow::Error {
+        error(&self.added, e, path, "")
+    }
+}
+
+/// A failure of the output `path` with its exit class: a target that is an input, a directory
+/// or another output is a usage error (exit 2); the rest are I/O failures (exit 1). `flag` is
+/// the option of the output being added, when one is.
+fn error(added: &[Target], e: WriteError, path: &Path, flag: &str) -> anyhow::Error {
+    let flag_of = |p: &Path| {
+        added.iter().find(|t| t.path == p).map(|t| format!("{} ", t.flag)).unwrap_or_default()
+    };
+    let flag = if flag.is_empty() { String::new() } else { format!("{flag} ") };
+    let path = e.path.as_deref().unwrap_or(path);
+    match &e.kind {
+        WriteErrorKind::IsInput { .. } => usage(e.kind.to_string()),
+        WriteErrorKind::SameOutput { first, second } => usage(format!(
+            "{}{} and {}{} name the same file",
+            flag_of(first),
+            first.display(),
+            flag,
+            second.display()
+        )),
+        WriteErrorKind::IsDirectory => usage(format!("writing {}: is a directory", path.display())),
+        kind => anyhow!("writing {}: {kind}", path.display()),
+    }
+}
