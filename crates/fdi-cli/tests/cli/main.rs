@@ -7,6 +7,7 @@ mod convert;
 mod fit;
 mod fresp;
 mod inspect;
+mod outputs;
 mod snapshots;
 
 /// Runs the binary with `args` in `dir`.
