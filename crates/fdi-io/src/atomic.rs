@@ -293,6 +293,8 @@ mod tests {
     }
 
     #[test]
+    // Skipped without /proc, and says so on stderr.
+    #[allow(clippy::print_stderr)]
     fn stale_temp_files_of_dead_processes_are_removed_and_nothing_else() {
         if !Path::new("/proc/self").exists() {
             eprintln!("note: no /proc here: dead processes cannot be told; the sweep is skipped");

@@ -173,13 +173,11 @@ impl OutputSet {
             return Err(is_input(&input.path, path));
         }
         let shareable = entry.kind == TargetKind::Special && is_char_device(path);
-        if let Some(other) = self.entries.iter().find(|e| e.id == entry.id) {
-            if !shareable {
-                return Err(WriteError::new(WriteErrorKind::SameOutput {
-                    first: other.requested.clone(),
-                    second: path.to_path_buf(),
-                }));
-            }
+        if let Some(other) = self.entries.iter().find(|e| e.id == entry.id && !shareable) {
+            return Err(WriteError::new(WriteErrorKind::SameOutput {
+                first: other.requested.clone(),
+                second: path.to_path_buf(),
+            }));
         }
         self.entries.push(entry);
         Ok(Slot(self.entries.len() - 1))

@@ -4,6 +4,9 @@
 //!
 //! See: the issue "Hostile and degenerate input: ... outputs that never lie".
 
+// A check skipped on this machine (no character device, no mkfifo, no /proc) says so on stderr.
+#![allow(clippy::print_stderr)]
+
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};

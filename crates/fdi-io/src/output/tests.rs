@@ -1,5 +1,8 @@
 //! Tests of [`OutputSet`]: resolution of each kind of target, all-or-nothing commits.
 
+// A check skipped on this machine (no character device, no mkfifo) says so on stderr.
+#![allow(clippy::print_stderr)]
+
 use std::path::Path;
 
 use super::*;
