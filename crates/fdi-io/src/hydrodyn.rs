@@ -31,9 +31,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::atomic::write_atomic;
 use crate::error::{WriteError, WriteErrorKind};
 use crate::model::StateSpaceFile;
+use crate::output::write_atomic;
 
 #[cfg(test)]
 mod tests;

@@ -56,7 +56,6 @@
 //! - T. I. Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Wiley
 //!   (axes and the transformation of rigid-body matrices).
 
-mod atomic;
 mod bridge;
 pub mod capytaine;
 pub mod config;
@@ -75,17 +74,19 @@ pub mod output;
 mod read;
 pub mod recon;
 mod table;
+mod temp;
 #[cfg(test)]
 mod testutil;
 mod text;
 pub mod veres;
 pub mod wamit;
 
-pub use atomic::{remove_temp_files, write_atomic};
 pub use database::{
     Coefficients, Format, HydroDatabase, Matrix, RhoSource, Source, Warning, WarningCode,
 };
 pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 /// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
 pub use fdi_radiation::UnknownName;
+pub use output::write_atomic;
 pub use read::{Read, ReadOptions, detect, read};
+pub use temp::remove_temp_files;

@@ -212,7 +212,7 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Wr
     };
     let io = |detail: String| WriteError::new(WriteErrorKind::Io(detail)).with_path(path);
     let tmp =
-        crate::atomic::TempFile::new_in(dir, ".mat.tmp").map_err(|e| WriteError::io(path, &e))?;
+        crate::temp::TempFile::new_in(dir, ".mat.tmp").map_err(|e| WriteError::io(path, &e))?;
     let tmp_str = tmp
         .path()
         .to_str()
@@ -229,5 +229,5 @@ pub fn write_mat(path: &Path, name: &str, model: &MssRadiation) -> Result<(), Wr
     }
     // The checked bytes go through the one output path (a FIFO or a link is handled there).
     drop(tmp);
-    crate::atomic::write_atomic(path, &bytes)
+    crate::output::write_atomic(path, &bytes)
 }

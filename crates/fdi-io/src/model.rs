@@ -17,8 +17,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::atomic::write_atomic;
 use crate::error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
+use crate::output::write_atomic;
 
 #[cfg(test)]
 mod tests;

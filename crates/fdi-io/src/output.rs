@@ -30,8 +30,34 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use crate::atomic::{TempFile, sweep_stale};
 use crate::error::{WriteError, WriteErrorKind};
+use crate::temp::{TempFile, sweep_stale};
+
+/// Writes `bytes` to `path` atomically, as an [`OutputSet`] of one file: a temporary file in the
+/// same directory (so the rename stays on one file system), flushed to disk, then renamed over
+/// `path`. A symbolic link is followed (the file it points to is replaced, the link stays); a
+/// character device, FIFO or socket is written directly.
+///
+/// # Errors
+/// [`WriteErrorKind::Io`](crate::WriteErrorKind::Io) naming `path` when the directory does not
+/// exist or is not writable, or the write or rename fails; the temporary file is then removed and
+/// `path` is unchanged. [`WriteErrorKind::IsDirectory`](crate::WriteErrorKind::IsDirectory) when
+/// `path` is a directory.
+///
+/// # Examples
+/// ```
+/// let dir = tempfile::tempdir()?;
+/// let path = dir.path().join("out.json");
+/// fdi_io::write_atomic(&path, b"{}\n")?;
+/// assert_eq!(std::fs::read(&path)?, b"{}\n");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    let mut set = OutputSet::new();
+    let slot = set.add(path)?;
+    set.stage(slot, bytes)?;
+    set.commit()
+}
 
 /// A handle on one output of an [`OutputSet`], returned by [`OutputSet::add`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

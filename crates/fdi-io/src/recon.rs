@@ -18,8 +18,8 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::atomic::write_atomic;
 use crate::error::WriteError;
+use crate::output::write_atomic;
 
 #[cfg(test)]
 mod tests;

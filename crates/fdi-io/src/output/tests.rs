@@ -245,3 +245,57 @@ fn a_fifo_is_written_directly() {
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     assert_eq!(names(dir.path()), ["pipe"]);
 }
+
+#[cfg(unix)]
+#[test]
+fn output_files_get_the_usual_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("model.json");
+    write_atomic(&path, b"{}").unwrap();
+    let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+    // 0666 less the umask: readable by everyone unless the umask says otherwise, and never
+    // the 0600 of a private temporary file when the umask allows more.
+    let umask = {
+        let probe = dir.path().join("probe");
+        std::fs::write(&probe, b"").unwrap();
+        0o666 & !(std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777)
+    };
+    assert_eq!(mode, 0o666 & !umask, "mode {mode:o}, umask {umask:o}");
+}
+
+#[test]
+fn writes_and_replaces_without_leftovers() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("db.json");
+    write_atomic(&path, b"first").unwrap();
+    write_atomic(&path, b"second").unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), b"second");
+    assert_eq!(names(dir.path()), ["db.json"]);
+}
+
+#[test]
+fn missing_directory_names_the_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("no-such-dir").join("db.json");
+    let e = write_atomic(&path, b"x").unwrap_err();
+    let want = format!(
+        "{}: the directory `{}` does not exist",
+        path.display(),
+        path.parent().unwrap().display()
+    );
+    assert_eq!(e.to_string(), want);
+    assert!(!path.exists());
+}
+
+#[test]
+fn a_directory_in_the_way_is_named_and_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("taken");
+    std::fs::create_dir(&path).unwrap();
+    std::fs::write(path.join("inside"), b"keep").unwrap();
+    let e = write_atomic(&path, b"x").unwrap_err();
+    assert_eq!(e.to_string(), format!("{}: is a directory", path.display()));
+    assert_eq!(std::fs::read(path.join("inside")).unwrap(), b"keep");
+    assert_eq!(names(dir.path()), ["taken"]);
+}

@@ -118,13 +118,13 @@ fn json_written_by_convert_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     let db = read(&data("wamit/twobody.1"), &ReadOptions::default()).unwrap().database;
     let out = dir.path().join("twobody.json");
-    crate::atomic::write_atomic(&out, neutral::to_json(&db).unwrap().as_bytes()).unwrap();
+    crate::output::write_atomic(&out, neutral::to_json(&db).unwrap().as_bytes()).unwrap();
     let back = read(&out, &ReadOptions::default()).unwrap();
     // The JSON reader ran; the database still names the code the data came from.
     assert_eq!(back.reader, Format::Json);
     assert_eq!(back.database, db);
     let csv_out = dir.path().join("twobody.csv");
-    crate::atomic::write_atomic(&csv_out, csv::to_csv(&db).as_bytes()).unwrap();
+    crate::output::write_atomic(&csv_out, csv::to_csv(&db).as_bytes()).unwrap();
     let back = read(&csv_out, &ReadOptions::default()).unwrap().database;
     assert_eq!(back.added_mass, db.added_mass);
     assert_eq!(back.a_inf, db.a_inf);

@@ -5,41 +5,11 @@
 //! calls [`remove_temp_files`] so that an interrupted run leaves nothing behind, and a later run
 //! that stages into the same directory removes the temporary files of processes that no longer
 //! run ([`sweep_stale`]), which covers what even a handler cannot (SIGKILL, a power cut).
-//! [`write_atomic`] writes one file through an [`OutputSet`](crate::output::OutputSet).
 
 use std::io;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, SystemTime};
-
-use crate::error::WriteError;
-use crate::output::OutputSet;
-
-/// Writes `bytes` to `path` atomically, as an [`OutputSet`] of one file: a temporary file in the
-/// same directory (so the rename stays on one file system), flushed to disk, then renamed over
-/// `path`. A symbolic link is followed (the file it points to is replaced, the link stays); a
-/// character device, FIFO or socket is written directly.
-///
-/// # Errors
-/// [`WriteErrorKind::Io`](crate::WriteErrorKind::Io) naming `path` when the directory does not
-/// exist or is not writable, or the write or rename fails; the temporary file is then removed and
-/// `path` is unchanged. [`WriteErrorKind::IsDirectory`](crate::WriteErrorKind::IsDirectory) when
-/// `path` is a directory.
-///
-/// # Examples
-/// ```
-/// let dir = tempfile::tempdir()?;
-/// let path = dir.path().join("out.json");
-/// fdi_io::write_atomic(&path, b"{}\n")?;
-/// assert_eq!(std::fs::read(&path)?, b"{}\n");
-/// # Ok::<(), Box<dyn std::error::Error>>(())
-/// ```
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
-    let mut set = OutputSet::new();
-    let slot = set.add(path)?;
-    set.stage(slot, bytes)?;
-    set.commit()
-}
 
 /// How old a dead process's temporary file must be before a later run removes it: a file of a
 /// run that has just died is left alone for a while, in case the pid test is wrong (a pid
@@ -214,60 +184,6 @@ mod tests {
             .collect();
         v.sort();
         v
-    }
-
-    #[cfg(unix)]
-    #[test]
-    fn output_files_get_the_usual_permissions() {
-        use std::os::unix::fs::PermissionsExt;
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("model.json");
-        write_atomic(&path, b"{}").unwrap();
-        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
-        // 0666 less the umask: readable by everyone unless the umask says otherwise, and never
-        // the 0600 of a private temporary file when the umask allows more.
-        let umask = {
-            let probe = dir.path().join("probe");
-            std::fs::write(&probe, b"").unwrap();
-            0o666 & !(std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777)
-        };
-        assert_eq!(mode, 0o666 & !umask, "mode {mode:o}, umask {umask:o}");
-    }
-
-    #[test]
-    fn writes_and_replaces_without_leftovers() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("db.json");
-        write_atomic(&path, b"first").unwrap();
-        write_atomic(&path, b"second").unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), b"second");
-        assert_eq!(names(dir.path()), ["db.json"]);
-    }
-
-    #[test]
-    fn missing_directory_names_the_path() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("no-such-dir").join("db.json");
-        let e = write_atomic(&path, b"x").unwrap_err();
-        let want = format!(
-            "{}: the directory `{}` does not exist",
-            path.display(),
-            path.parent().unwrap().display()
-        );
-        assert_eq!(e.to_string(), want);
-        assert!(!path.exists());
-    }
-
-    #[test]
-    fn a_directory_in_the_way_is_named_and_kept() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("taken");
-        std::fs::create_dir(&path).unwrap();
-        std::fs::write(path.join("inside"), b"keep").unwrap();
-        let e = write_atomic(&path, b"x").unwrap_err();
-        assert_eq!(e.to_string(), format!("{}: is a directory", path.display()));
-        assert_eq!(std::fs::read(path.join("inside")).unwrap(), b"keep");
-        assert_eq!(names(dir.path()), ["taken"]);
     }
 
     #[test]
