@@ -106,13 +106,14 @@ pub(crate) struct FitArgs {
     /// TOML file with the same options, and per-coupling ones (command-line flags win).
     #[arg(long, value_name = "FILE")]
     pub(crate) config: Option<PathBuf>,
-    /// Model file to write (`.json`, or `.msgpack` for MessagePack).
+    /// Model file to write (`.json`, or `.msgpack` for MessagePack); `-` for stdout (the table
+    /// then goes to stderr).
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub(crate) output: Option<PathBuf>,
-    /// Self-contained HTML report to write.
+    /// Self-contained HTML report to write; `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) report: Option<PathBuf>,
-    /// OpenFAST HydroDyn state-space file to write.
+    /// OpenFAST HydroDyn state-space file to write; `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) hydrodyn: Option<PathBuf>,
     /// Print the model document as JSON on stdout instead of the table.

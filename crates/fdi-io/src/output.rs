@@ -170,7 +170,8 @@ impl OutputSet {
     }
 
     /// Records `input` as an input of the run: no output may be the same file (same device and
-    /// inode, or the same path). An input that does not exist is recorded by its path only.
+    /// inode, or the same path). An input that does not exist protects nothing: reading it
+    /// fails, and that is the error to report.
     ///
     /// # Errors
     /// [`WriteErrorKind::IsInput`] when an output already added is this file.
@@ -294,7 +295,7 @@ impl OutputSet {
 impl Input {
     /// Whether the output `path` with identity `id` is this input.
     fn is(&self, path: &Path, id: &FileId) -> bool {
-        self.path == path || self.id.as_ref() == Some(id)
+        self.id.as_ref().is_some_and(|own| own == id || self.path == path)
     }
 }
 
