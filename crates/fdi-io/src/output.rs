@@ -242,6 +242,13 @@ impl OutputSet {
                     fail(&format!("cannot create a temporary file in `{}`", dir.display()), &e)
                 })?;
                 let file = tmp.as_file_mut().map_err(|e| fail("cannot write", &e))?;
+                if entry.kind == TargetKind::Regular {
+                    // A file replaced keeps its permissions, as when it is rewritten in place.
+                    if let Ok(meta) = std::fs::metadata(path) {
+                        file.set_permissions(meta.permissions())
+                            .map_err(|e| fail("cannot set the permissions", &e))?;
+                    }
+                }
                 file.write_all(bytes).map_err(|e| fail("cannot write", &e))?;
                 file.sync_all().map_err(|e| fail("cannot flush to disk", &e))?;
                 Staged::Temp(tmp)

@@ -246,28 +246,32 @@ fn the_outputs_of_a_run_are_written_together_or_not_at_all() {
         (Some(1), "error: writing nope/r.html: the directory `nope` does not exist\n".into())
     );
     assert_eq!(names(d), Vec::<String>::new());
-    // HydroDyn takes rigid bodies only: a 1-DOF file fails at the `.ss`, and the model file
-    // is not written either (nor is an old one replaced).
-    let mut csv = String::from("# rho = 1025\nomega,i,k,added_mass,damping\ninf,1,1,1.6e5,\n");
-    for w in [0.2, 0.3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0, 4.0f64] {
-        let a = 1.6e5 + 1.3e5 / (1.0 + w * w);
-        let b = 4e4 * w * w / (1.0 + w.powi(4));
-        csv.push_str(&format!("{w},1,1,{a:e},{b:e}\n"));
-    }
-    write(d, "one.csv", &csv);
+    // HydroDyn takes rigid bodies only: a 1-DOF or 4-DOF file fails at the `.ss`, and the
+    // model file is not written either (nor is an old one replaced).
     write(d, "m.json", "old");
-    let o = fdi(d, &["fit", "one.csv", "-o", "m.json", "--hydrodyn", "m.ss"]);
-    assert_eq!(
-        exit_and_err(&o),
-        (
-            Some(1),
-            "error: writing m.ss: invalid number of DOFs: 1 is not 6 per body (HydroDyn's \
-             state-space radiation takes rigid bodies only)\n"
-                .into()
-        )
-    );
-    assert_eq!(std::fs::read_to_string(d.join("m.json")).unwrap(), "old");
-    assert_eq!(names(d), ["m.json", "one.csv"]);
+    for dof in [1, 4] {
+        let mut csv =
+            format!("# rho = 1025\nomega,i,k,added_mass,damping\ninf,{dof},{dof},1.6e5,\n");
+        for w in [0.2, 0.3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0, 4.0f64] {
+            let a = 1.6e5 + 1.3e5 / (1.0 + w * w);
+            let b = 4e4 * w * w / (1.0 + w.powi(4));
+            csv.push_str(&format!("{w},{dof},{dof},{a:e},{b:e}\n"));
+        }
+        write(d, "in.csv", &csv);
+        let o = fdi(d, &["fit", "in.csv", "-o", "m.json", "--hydrodyn", "m.ss"]);
+        assert_eq!(
+            exit_and_err(&o),
+            (
+                Some(1),
+                format!(
+                    "error: writing m.ss: invalid number of DOFs: {dof} is not 6 per body \
+                     (HydroDyn's state-space radiation takes rigid bodies only)\n"
+                )
+            )
+        );
+        assert_eq!(std::fs::read_to_string(d.join("m.json")).unwrap(), "old");
+        assert_eq!(names(d), ["in.csv", "m.json"]);
+    }
 }
 
 #[cfg(unix)]

@@ -299,3 +299,38 @@ fn a_directory_in_the_way_is_named_and_kept() {
     assert_eq!(std::fs::read(path.join("inside")).unwrap(), b"keep");
     assert_eq!(names(dir.path()), ["taken"]);
 }
+
+#[test]
+fn a_failed_rename_names_what_was_already_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut set = OutputSet::new();
+    let a = set.add(&d.join("a")).unwrap();
+    let b = set.add(&d.join("b")).unwrap();
+    set.stage(a, b"A").unwrap();
+    set.stage(b, b"B").unwrap();
+    // Between staging and committing, a directory takes the place of `b`: its rename fails.
+    std::fs::create_dir(d.join("b")).unwrap();
+    std::fs::write(d.join("b/inside"), b"keep").unwrap();
+    let e = set.commit().unwrap_err();
+    let shown = e.to_string();
+    let want = format!("{}: cannot rename the temporary file into place: ", d.join("b").display());
+    assert!(shown.starts_with(&want), "{shown}");
+    assert!(shown.ends_with(&format!("(already written: {})", d.join("a").display())), "{shown}");
+    assert_eq!(std::fs::read(d.join("a")).unwrap(), b"A");
+    assert_eq!(std::fs::read(d.join("b/inside")).unwrap(), b"keep");
+    assert_eq!(names(d), ["a", "b"]);
+}
+
+#[cfg(unix)]
+#[test]
+fn a_replaced_file_keeps_its_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.json");
+    std::fs::write(&path, b"old").unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o640)).unwrap();
+    write_atomic(&path, b"new").unwrap();
+    assert_eq!(std::fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o640);
+    assert_eq!(std::fs::read(&path).unwrap(), b"new");
+}
