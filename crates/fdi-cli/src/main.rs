@@ -3,7 +3,8 @@
 //!
 //! `main` parses the arguments, runs the command and maps the outcome to an exit code:
 //! 0 success, 1 the data are bad or cannot support the request, 2 the command line is wrong,
-//! 3 `fdi fit` wrote its outputs but the verdict on some coupling is `fail`.
+//! 3 `fdi fit` wrote its outputs but the verdict on some coupling is `fail`; a signal that
+//! interrupts the run ([`signals`]) exits with 128 + its number.
 
 mod args;
 mod commands;
