@@ -22,10 +22,11 @@
 //! Staging does everything that can fail except the last step: the temporary file is created in
 //! the target's directory, written and flushed to disk. Committing first writes the special
 //! files (a full disk behind `/dev/full` fails there, before any rename), then renames the
-//! temporary files one after the other. The one window left is a rename that fails after an
+//! temporary files one after the other. The windows left: a rename that fails after an
 //! earlier one succeeded (the directory made read-only or removed in between, another file
-//! system mounted over it): the error then names the outputs already in place, and the others
-//! are left as they were.
+//! system mounted over it), when the error names the outputs already in place and the others
+//! are left as they were; a special file written before another special file failed (what went
+//! into a FIFO cannot be taken back); and a signal that ends the process between two renames.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -278,6 +279,7 @@ impl OutputSet {
             }
         }
         let mut done: Vec<PathBuf> = Vec::new();
+        let mut synced: Vec<PathBuf> = Vec::new();
         for e in &mut self.entries {
             if let (Dest::Replace { path }, Some(Staged::Temp(_))) = (&e.dest, &e.staged) {
                 let path = path.clone();
@@ -293,7 +295,15 @@ impl OutputSet {
                     io_error(msg).with_path(&e.requested)
                 })?;
                 done.push(e.requested.clone());
+                if !synced.iter().any(|d| d == parent(&path)) {
+                    synced.push(parent(&path).to_path_buf());
+                }
             }
+        }
+        // The renames themselves reach the disk with their directories. Some file systems
+        // cannot sync a directory; the files are in place all the same.
+        for dir in synced {
+            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
         }
         Ok(())
     }
