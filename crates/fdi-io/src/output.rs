@@ -40,10 +40,9 @@ use crate::temp::{TempFile, sweep_stale};
 /// character device, FIFO or socket is written directly.
 ///
 /// # Errors
-/// [`WriteErrorKind::Io`](crate::WriteErrorKind::Io) naming `path` when the directory does not
-/// exist or is not writable, or the write or rename fails; the temporary file is then removed and
-/// `path` is unchanged. [`WriteErrorKind::IsDirectory`](crate::WriteErrorKind::IsDirectory) when
-/// `path` is a directory.
+/// [`WriteErrorKind::Io`] naming `path` when the directory does not exist or is not writable,
+/// or the write or rename fails; the temporary file is then removed and `path` is unchanged.
+/// [`WriteErrorKind::IsDirectory`] when `path` is a directory.
 ///
 /// # Examples
 /// ```
