@@ -75,9 +75,23 @@ pub struct FitConfig {
     /// Dropped samples, `"3-3@2.51"` or `"*@2.51"`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub drop: Vec<String>,
+    /// Samples an earlier run's cleaning removed, with its reasons (`record_cleaning`): removed
+    /// again without running the detector, so that the replay reproduces that model file.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cleaned: Vec<CleanedSample>,
     /// Per-coupling settings, keyed `"5-3"`.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub coupling: BTreeMap<String, CouplingConfig>,
+}
+
+/// A sample an earlier run's cleaning removed.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CleanedSample {
+    /// The sample, `"3-3@2.51"` (as a drop).
+    pub at: String,
+    /// Why it was removed, as that run said.
+    pub reason: String,
 }
 
 /// Settings of one coupling in a configuration file.
@@ -105,6 +119,9 @@ pub enum ConfigError {
     /// The configuration file does not exist.
     #[error("{}: no such file", .0.display())]
     Missing(PathBuf),
+    /// The configuration path is a directory.
+    #[error("{}: is a directory, not a configuration file", .0.display())]
+    Directory(PathBuf),
     /// The TOML text does not parse or has unknown keys.
     #[error("{}: {message}", path.display())]
     Toml {
@@ -143,8 +160,10 @@ pub enum ConfigError {
     /// A drop is not `i-k@omega` or `*@omega`.
     #[error("invalid --drop `{0}`: expected `i-k@omega` or `*@omega`")]
     InvalidDrop(String),
-    /// A drop's frequency is not a number.
-    #[error("invalid --drop `{drop}`: `{omega}` is not a frequency")]
+    /// A drop's frequency is not a finite positive number.
+    #[error(
+        "invalid --drop `{drop}`: `{omega}` is not a frequency (expected a finite number > 0 rad/s)"
+    )]
     InvalidDropFrequency {
         /// The drop as written.
         drop: String,
@@ -154,6 +173,26 @@ pub enum ConfigError {
     /// The largest order is below the smallest radiation model.
     #[error("--max-order {0}: the smallest radiation model has order 2")]
     MaxOrder(usize),
+    /// An order is above the largest the drivers fit ([`fdi_radiation::MAX_ORDER`]).
+    #[error("{what}: the largest order fdi fits is {max}")]
+    OrderTooHigh {
+        /// The option as the user spelled it (`--max-order 1000`, `--order 3-3=99`).
+        what: String,
+        /// The order asked.
+        order: usize,
+        /// The largest order.
+        max: usize,
+    },
+    /// A number is outside its domain (NaN, infinite, negative, zero where it must be positive).
+    #[error("{what} {value}: expected {expected}")]
+    Value {
+        /// The option as the user spelled it (`--rho`, `[coupling."3-3"] wmin`).
+        what: String,
+        /// The value given.
+        value: f64,
+        /// What the value must be.
+        expected: &'static str,
+    },
     /// The R² threshold is not in (0, 1].
     #[error("--r2 {0}: expected a threshold in (0, 1]")]
     R2(f64),
@@ -165,11 +204,14 @@ impl FitConfig {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::Missing`], [`ConfigError::Toml`], [`ConfigError::Read`] or
-    /// [`ConfigError::NotAConfig`].
+    /// [`ConfigError::Missing`], [`ConfigError::Directory`], [`ConfigError::Toml`],
+    /// [`ConfigError::Read`] or [`ConfigError::NotAConfig`].
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         if !path.exists() {
             return Err(ConfigError::Missing(path.to_path_buf()));
+        }
+        if path.is_dir() {
+            return Err(ConfigError::Directory(path.to_path_buf()));
         }
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
         if matches!(ext.as_deref(), Some("json" | "msgpack" | "mpk")) {
@@ -184,6 +226,71 @@ impl FitConfig {
             path: path.to_path_buf(),
             message: e.to_string().trim_end().to_string(),
         })
+    }
+
+    /// Checks every number of the configuration against its domain, without the data: ρ and
+    /// ULEN finite and positive, the speed finite, frequency bounds finite and non-negative with
+    /// `wmin < wmax`, drop frequencies finite and positive, orders at most
+    /// [`fdi_radiation::MAX_ORDER`] and `r2` in (0, 1]. [`FitConfig::to_plan`] calls it; a front
+    /// end calls it before reading any data, so that a wrong option is reported first.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::Value`], [`ConfigError::OrderTooHigh`], [`ConfigError::MaxOrder`],
+    /// [`ConfigError::R2`] or [`ConfigError::InvalidOrder`], naming the option.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        const POSITIVE: &str = "a finite positive number";
+        const FINITE: &str = "a finite number";
+        const FREQUENCY: &str = "a finite frequency >= 0 rad/s";
+        let value = |what: &str, value: f64, expected| ConfigError::Value {
+            what: what.to_string(),
+            value,
+            expected,
+        };
+        let check = |what: &str, v: Option<f64>, ok: fn(f64) -> bool, expected| match v {
+            Some(x) if !ok(x) => Err(value(what, x, expected)),
+            _ => Ok(()),
+        };
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let frequency = |x: f64| x.is_finite() && x >= 0.0;
+        check("--rho", self.rho, positive, POSITIVE)?;
+        check("--ulen", self.ulen, positive, POSITIVE)?;
+        check("--speed", self.speed, f64::is_finite, FINITE)?;
+        check_range("--wmin", self.wmin, "--wmax", self.wmax, frequency, FREQUENCY)?;
+        if let Some(m) = self.max_order {
+            if m < 2 {
+                return Err(ConfigError::MaxOrder(m));
+            }
+            check_order(format!("--max-order {m}"), m)?;
+        }
+        if let Some(r2) = self.r2 {
+            if !(r2 > 0.0 && r2 <= 1.0) {
+                return Err(ConfigError::R2(r2));
+            }
+        }
+        for (c, &order) in &self.orders {
+            if order < 2 {
+                return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
+            }
+            check_order(format!("--order {c}={order}"), order)?;
+        }
+        for (c, cc) in &self.coupling {
+            let key = |k: &str| format!("[coupling.\"{c}\"] {k}");
+            check_range(&key("wmin"), cc.wmin, &key("wmax"), cc.wmax, frequency, FREQUENCY)?;
+            if let Some(order) = cc.order {
+                if order < 2 {
+                    return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
+                }
+                check_order(format!("{} = {order}", key("order")), order)?;
+            }
+            for &w in &cc.drop {
+                check(&key("drop"), Some(w), positive, "a finite frequency > 0 rad/s")?;
+            }
+        }
+        for d in self.drop.iter().chain(self.cleaned.iter().map(|c| &c.at)) {
+            drop_frequency(d)?;
+        }
+        Ok(())
     }
 
     /// The reader options of this configuration.
@@ -204,6 +311,7 @@ impl FitConfig {
     /// [`ConfigError`] for a coupling name that does not parse or is out of range, an order
     /// below 2, a drop that does not parse, `max_order` below 2 or `r2` outside (0, 1].
     pub fn to_plan(&self, n_dofs: usize) -> Result<Plan, ConfigError> {
+        self.check()?;
         let mut plan = Plan::default();
         plan.selection = match self.couplings.as_deref().unwrap_or("all").trim() {
             "all" => Selection::All,
@@ -259,29 +367,90 @@ impl FitConfig {
             });
         }
         for d in &self.drop {
-            let (c, w) = d.split_once('@').ok_or_else(|| ConfigError::InvalidDrop(d.clone()))?;
-            let omega: f64 = w.trim().parse().map_err(|_| ConfigError::InvalidDropFrequency {
-                drop: d.clone(),
-                omega: w.to_string(),
-            })?;
+            let (c, omega) = drop_frequency(d)?;
             let coupling =
                 if c.trim() == "*" { None } else { Some(parse_coupling(c.trim(), n_dofs)?) };
-            plan.drops.push(DropRequest { coupling, omega, label: format!("--drop {d}") });
+            plan.drops.push(DropRequest {
+                coupling,
+                omega,
+                label: format!("--drop {d}"),
+                reason: None,
+            });
+        }
+        for c in &self.cleaned {
+            let (coupling, omega) = drop_frequency(&c.at)?;
+            let coupling = Some(parse_coupling(coupling.trim(), n_dofs)?);
+            plan.drops.push(DropRequest {
+                coupling,
+                omega,
+                label: format!("cleaned {}", c.at),
+                reason: Some(c.reason.clone()),
+            });
         }
         plan.auto_clean = self.auto_clean != Some(false);
         Ok(plan)
     }
 
-    /// Records the wild points that cleaning removed as explicit drops and switches cleaning
-    /// off, so that this configuration reproduces `identification` without the detector.
+    /// Records the wild points that cleaning removed, with their reasons, in
+    /// [`FitConfig::cleaned`] and switches cleaning off, so that this configuration reproduces
+    /// `identification`, model file byte for byte, without the detector.
     pub fn record_cleaning(&mut self, identification: &fdi_radiation::pipeline::Identification) {
         if self.auto_clean == Some(false) {
             return;
         }
-        for (i, k, w) in identification.wild_points() {
-            self.drop.push(format!("{}-{}@{}", i + 1, k + 1, w));
+        for job in &identification.jobs {
+            for (f, why) in &job.samples.removed {
+                if let fdi_radiation::pipeline::Removal::WildPoint(_) = why {
+                    self.cleaned.push(CleanedSample {
+                        at: format!("{}-{}@{}", job.i + 1, job.k + 1, identification.omega[*f]),
+                        reason: why.to_string(),
+                    });
+                }
+            }
         }
         self.auto_clean = Some(false);
+    }
+}
+
+/// `lo` and `hi` each valid by `ok`, and `lo < hi` when both are given.
+fn check_range(
+    lo_name: &str,
+    lo: Option<f64>,
+    hi_name: &str,
+    hi: Option<f64>,
+    ok: fn(f64) -> bool,
+    expected: &'static str,
+) -> Result<(), ConfigError> {
+    for (what, v) in [(lo_name, lo), (hi_name, hi)] {
+        if let Some(x) = v.filter(|&x| !ok(x)) {
+            return Err(ConfigError::Value { what: what.to_string(), value: x, expected });
+        }
+    }
+    match (lo, hi) {
+        (Some(l), Some(h)) if l >= h => Err(ConfigError::Value {
+            what: hi_name.to_string(),
+            value: h,
+            expected: "a frequency above the lower bound",
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// An order within [`fdi_radiation::MAX_ORDER`].
+fn check_order(what: String, order: usize) -> Result<(), ConfigError> {
+    if order > fdi_radiation::MAX_ORDER {
+        return Err(ConfigError::OrderTooHigh { what, order, max: fdi_radiation::MAX_ORDER });
+    }
+    Ok(())
+}
+
+/// The coupling part and the frequency of a drop `i-k@omega` / `*@omega`; the frequency must be
+/// a finite positive number (`inf` and `nan` parse as floats but name no sample).
+fn drop_frequency(d: &str) -> Result<(&str, f64), ConfigError> {
+    let (c, w) = d.split_once('@').ok_or_else(|| ConfigError::InvalidDrop(d.to_string()))?;
+    match w.trim().parse::<f64>() {
+        Ok(omega) if omega.is_finite() && omega > 0.0 => Ok((c, omega)),
+        _ => Err(ConfigError::InvalidDropFrequency { drop: d.to_string(), omega: w.to_string() }),
     }
 }
 

@@ -133,6 +133,9 @@ pub struct DropRequest {
     pub omega: f64,
     /// How the user spelled the request, for messages (e.g. `--drop 3-3@2.51`).
     pub label: String,
+    /// The reason an earlier run gave for this removal, when the request replays that run's
+    /// cleaning ([`Removal::Recorded`]); `None` for a drop the user asked for.
+    pub reason: Option<String>,
 }
 
 /// What to do, typed and validated for its own values (a [`run`] checks it against the data).
@@ -183,8 +186,26 @@ impl Default for Plan {
     }
 }
 
+/// The largest ratio of the highest to the lowest frequency a coupling is fitted over.
+///
+/// The fitter scales frequency by the geometric mid-band ω₀, so a span of 10⁶ puts the scaled
+/// samples within 10⁻³ .. 10³ and the 40th power of the largest ([`crate::MAX_ORDER`]) near
+/// 10¹²⁰, well inside double precision. Real grids span two to five decades (0.01 .. 10 rad/s is
+/// three); a wider span means a corrupt sample (a period of 10³⁰⁰ s read as ω ≈ 6·10⁻³⁰⁰), which
+/// would otherwise break every fit numerically.
+pub const MAX_SPAN: f64 = 1e6;
+
+/// The most frequencies a coupling is fitted to; denser data are thinned to every s-th
+/// frequency ([`MatrixData::thinned`], [`Note::Thinned`]).
+///
+/// The highest order, [`crate::MAX_ORDER`], has 81 parameters; 2000 samples are 25 per
+/// parameter, and the dense BEM grids seen (Capytaine's 260, WAMIT's 100-odd) stay untouched.
+/// Every cost of a fit (least squares, the order scan, the verdict's impulse response) grows
+/// with the samples, and a million-frequency file would otherwise take minutes for nothing.
+pub const MAX_FIT_FREQUENCIES: usize = 2000;
+
 /// Why a sample was removed from a coupling's fit.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Removal {
     /// A drop asked for in the plan's global list ([`Plan::drops`]).
     User,
@@ -192,6 +213,9 @@ pub enum Removal {
     Configuration,
     /// A wild point found by the detector.
     WildPoint(WildReason),
+    /// A removal replayed from an earlier run (its cleaning, recorded in a model file's
+    /// options), with the reason that run gave, so that the replay reproduces the model file.
+    Recorded(String),
 }
 
 impl fmt::Display for Removal {
@@ -200,6 +224,7 @@ impl fmt::Display for Removal {
             Removal::User => f.write_str("dropped by the user"),
             Removal::Configuration => f.write_str("dropped by the configuration"),
             Removal::WildPoint(reason) => write!(f, "auto-clean: {reason}"),
+            Removal::Recorded(reason) => f.write_str(reason),
         }
     }
 }
@@ -318,6 +343,15 @@ pub enum Note {
         /// The band.
         band: survey::NegativeBand,
     },
+    /// The data had more than [`MAX_FIT_FREQUENCIES`] frequencies and were thinned.
+    Thinned {
+        /// Frequencies of the data.
+        from: usize,
+        /// Frequencies kept (every `stride`-th and the highest).
+        to: usize,
+        /// Keep every `stride`-th frequency.
+        stride: usize,
+    },
     /// Diagonal models that are not passive, when passivity was only checked.
     NotPassive {
         /// The diagonal couplings, zero-based, sorted.
@@ -372,12 +406,52 @@ pub enum PlanError {
         /// The nearest sample, rad/s.
         nearest: f64,
     },
+    /// No coupling has data to fit: every one is absent, zero or solver noise.
+    #[error("no coupling has radiation data to fit: {}", nothing_to_fit(*n_couplings, *declared, *noise))]
+    NothingToFit {
+        /// Couplings of the matrix, `n²`.
+        n_couplings: usize,
+        /// Couplings the data declare.
+        declared: usize,
+        /// Of those, the ones left out as zero or solver noise.
+        noise: usize,
+    },
+    /// The samples of a coupling span more decades than a fit can scale.
+    #[error(
+        "coupling {}-{}: the frequencies span {lo:.3e} .. {hi:.3e} rad/s, a ratio above {MAX_SPAN:e} that no scaling of the fit resolves; the extreme samples look corrupt (choose the band with a frequency range)",
+        i + 1,
+        k + 1
+    )]
+    FrequencySpan {
+        /// Force DOF, zero-based.
+        i: usize,
+        /// Motion DOF, zero-based.
+        k: usize,
+        /// Lowest kept frequency, rad/s.
+        lo: f64,
+        /// Highest kept frequency, rad/s.
+        hi: f64,
+    },
     /// Some couplings could not be identified (the others were).
     #[error("identification failed for {} coupling(s): {}", .0.len(), failure_list(.0))]
     Identification(Vec<CouplingFailure>),
     /// The identification could not start.
     #[error(transparent)]
     Radiation(#[from] RadiationError),
+}
+
+fn nothing_to_fit(n_couplings: usize, declared: usize, noise: usize) -> String {
+    match (declared, noise) {
+        (0, _) => format!("the data hold none of the {n_couplings} couplings"),
+        (d, z) if d == z => format!(
+            "all {d} couplings the data hold are zero or solver noise (below {:e} of their diagonals or {:e} of the largest coefficient)",
+            survey::NEGLIGIBLE_PAIR,
+            survey::NEGLIGIBLE_GLOBAL
+        ),
+        (d, z) => format!(
+            "of the {d} couplings the data hold, {z} are zero or solver noise and the others have no samples"
+        ),
+    }
 }
 
 fn failure_list(failures: &[CouplingFailure]) -> String {
@@ -468,6 +542,17 @@ pub fn run_with_progress(
     plan: &Plan,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Identification, PlanError> {
+    let thinned = data.thinned(MAX_FIT_FREQUENCIES);
+    let mut notes = Vec::new();
+    if let Some(t) = &thinned {
+        let (from, to) = (data.n_freqs(), t.n_freqs());
+        notes.push(Note::Thinned {
+            from,
+            to,
+            stride: (from - 1).div_ceil(MAX_FIT_FREQUENCIES - 1),
+        });
+    }
+    let data = thinned.as_ref().unwrap_or(data);
     let n = data.n_dofs();
     let all = vec![true; n * n];
     let present = present.unwrap_or(&all);
@@ -476,7 +561,6 @@ pub fn run_with_progress(
     let has = |i: usize, k: usize| declared(i, k) && data.has_data(i, k);
     let kept = |i: usize, k: usize| has(i, k) && !noise[i * n + k];
     let pairs = (0..n).flat_map(|i| (0..n).map(move |k| (i, k)));
-    let mut notes = Vec::new();
     let mut left_out = Vec::new();
     let selected: Vec<(usize, usize)> = match &plan.selection {
         Selection::All | Selection::Diagonal => {
@@ -518,6 +602,14 @@ pub fn run_with_progress(
                     selected.push((i, k));
                 }
             }
+            let refused = left_out.iter().any(|l| matches!(l.class, CouplingClass::NonPhysical(_)));
+            if selected.is_empty() && memoryless.is_empty() && !refused {
+                return Err(PlanError::NothingToFit {
+                    n_couplings: n * n,
+                    declared: present.iter().filter(|&&p| p).count(),
+                    noise: noisy.len(),
+                });
+            }
             if !memoryless.is_empty() {
                 notes.push(Note::NoMemory { couplings: memoryless });
             }
@@ -545,6 +637,14 @@ pub fn run_with_progress(
         AInf::Auto => data.a_inf(0, 0).is_none(),
     };
     let mut jobs = resolve_jobs(data, plan, &selected)?;
+    for job in &jobs {
+        if let (Some(&first), Some(&last)) = (job.samples.kept.first(), job.samples.kept.last()) {
+            let (lo, hi) = (data.omega()[first], data.omega()[last]);
+            if hi > MAX_SPAN * lo {
+                return Err(PlanError::FrequencySpan { i: job.i, k: job.k, lo, hi });
+            }
+        }
+    }
     if estimate && plan.a_inf == AInf::Auto {
         notes.push(Note::AInfEstimated);
     }
@@ -698,7 +798,8 @@ fn resolve_jobs(
         };
         for t in targets {
             if !drafts[t].removed.iter().any(|r| r.0 == f) {
-                drafts[t].removed.push((f, Removal::User));
+                let why = d.reason.clone().map_or(Removal::User, Removal::Recorded);
+                drafts[t].removed.push((f, why));
             }
         }
     }

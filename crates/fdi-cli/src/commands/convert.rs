@@ -13,11 +13,12 @@ use crate::render::fmt::{Style::Text, sig};
 
 /// Runs `fdi convert`.
 pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
+    let read_options = crate::options::read_options(&args.read)?;
     // The target is resolved before the input is read: `-o INPUT` fails at once.
     let mut targets = Targets::new(&[&args.input])?;
     let target = targets.add("-o", &args.output)?;
     let fdi_io::Read { database: db, reader, .. } =
-        super::read_database(&args.input, &crate::options::read_options(&args.read))?;
+        super::read_database(&args.input, &read_options)?;
     if reader == Format::Wamit {
         for companion in fdi_io::wamit::companion_files(&args.input) {
             targets.protect(&companion)?;
