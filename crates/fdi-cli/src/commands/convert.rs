@@ -17,7 +17,7 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     // The target is resolved before the input is read: `-o INPUT` fails at once.
     let mut targets = Targets::new(&[&args.input])?;
     let target = targets.add("-o", &args.output)?;
-    let fdi_io::Read { database: db, reader, .. } =
+    let fdi_io::Read { database: db, reader, name: file, .. } =
         super::read_database(&args.input, &read_options)?;
     if reader == Format::Wamit {
         for companion in fdi_io::wamit::companion_files(&args.input) {
@@ -26,12 +26,11 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     }
     let json = fdi_io::neutral::to_json(&db)?;
     let to_stdout = targets.writes_stdout();
-    let file = args.input.display();
     for w in &db.warnings {
         let at = w.line.map(|l| format!(":{l}")).unwrap_or_default();
         output::note(&format!("note: {file}{at}: {} ({})", w.message, w.code));
     }
-    targets.stage(&target, json.into_bytes())?;
+    targets.stage_json(&target, json)?;
     targets.commit()?;
     let target = if to_stdout { "stdout".to_string() } else { args.output.display().to_string() };
     output::note(&format!("wrote {target}: {}", summary(&db, reader, args)));

@@ -14,9 +14,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, anyhow};
-use fdi_io::HydroDatabase;
 use fdi_io::config::FitConfig;
 use fdi_io::model::{ModelFile, SourceInfo};
+use fdi_io::{HydroDatabase, WarningCode};
 use fdi_radiation::pipeline::{self, Identification, PlanError};
 
 use super::targets::{Target, Targets};
@@ -45,8 +45,13 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
             targets.targets.protect(&companion)?;
         }
     }
+    // The table shows no reader warnings; this one says that the data may not be the run the
+    // user thinks (a `.out` of another run beside the `.1`), so it is printed before the fit.
+    for w in read.database.warnings.iter().filter(|w| w.code == WarningCode::BodyWithoutData) {
+        output::note(&format!("warning: {}: {} ({})", read.name, w.message, w.code));
+    }
+    let source = SourceInfo::from_read(&read);
     let db = read.database;
-    let source = SourceInfo::from_file(&args.input, db.source.format.name())?;
     let executed = execute(&db, source, settings.config, &settings.outputs, targets)?;
     Ok(if executed.model.verdict.as_deref() == Some("fail") { EXIT_FAILED_MODELS } else { 0 })
 }
@@ -139,7 +144,7 @@ pub(crate) fn execute(
     let to_stdout = targets.targets.writes_stdout();
     write_outputs(db, &data, &model, &identification, &config, &notes, targets)?;
     if outputs.json {
-        output::stdout(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
+        output::stdout_json(&(fdi_io::model::to_json_string(&model)? + "\n"))?;
     } else {
         let table = table::fit(&model, &identification, db, seconds, &notes, outputs.list_removed);
         // stdout carries an output file (`-o -`): the table goes to stderr.
@@ -164,9 +169,15 @@ fn write_outputs(
 ) -> anyhow::Result<()> {
     let FitTargets { mut targets, model: model_target, hydrodyn, report } = targets;
     if let Some(t) = &model_target {
-        let bytes = fdi_io::model::to_bytes_for(t.path(), model)
-            .with_context(|| format!("writing {}", t.path().display()))?;
-        targets.stage(t, bytes)?;
+        if fdi_io::model::is_msgpack_path(t.path()) {
+            let bytes = fdi_io::model::to_bytes_for(t.path(), model)
+                .with_context(|| format!("writing {}", t.path().display()))?;
+            targets.stage(t, bytes)?;
+        } else {
+            let json = fdi_io::model::to_json_string(model)
+                .with_context(|| format!("writing {}", t.path().display()))?;
+            targets.stage_json(t, json)?;
+        }
     }
     if let Some(t) = &hydrodyn {
         let path = t.path();

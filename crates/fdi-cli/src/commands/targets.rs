@@ -37,8 +37,8 @@ pub(crate) struct Targets {
     set: OutputSet,
     /// Every target added, in order (for the messages that name two flags).
     added: Vec<Target>,
-    /// What goes to stdout, once staged.
-    stdout: Option<Vec<u8>>,
+    /// What goes to stdout, once staged, and whether it is a JSON document.
+    stdout: Option<(Vec<u8>, bool)>,
 }
 
 impl Targets {
@@ -92,9 +92,19 @@ impl Targets {
     /// Stages the bytes of `target` (a temporary file beside it, or memory for stdout and
     /// special files).
     pub(crate) fn stage(&mut self, target: &Target, bytes: Vec<u8>) -> anyhow::Result<()> {
+        self.stage_as(target, bytes, false)
+    }
+
+    /// Stages the JSON document `json` for `target`; on stdout its control and bidirectional
+    /// characters are JSON escapes, as for every JSON fdi prints (the same document).
+    pub(crate) fn stage_json(&mut self, target: &Target, json: String) -> anyhow::Result<()> {
+        self.stage_as(target, json.into_bytes(), true)
+    }
+
+    fn stage_as(&mut self, target: &Target, bytes: Vec<u8>, json: bool) -> anyhow::Result<()> {
         match target.slot {
             None => {
-                self.stdout = Some(bytes);
+                self.stdout = Some((bytes, json));
                 Ok(())
             }
             Some(slot) => self.set.stage(slot, &bytes).map_err(|e| self.error(e, &target.path)),
@@ -108,8 +118,15 @@ impl Targets {
             let path = e.path.clone().unwrap_or_default();
             error(&added, e, &path, "")
         })?;
-        if let Some(bytes) = stdout {
-            output::stdout_bytes(&bytes)?;
+        match stdout {
+            Some((bytes, true)) => output::stdout_json(&String::from_utf8_lossy(&bytes))?,
+            // Text (the `.ss` file, the report) shows control characters escaped, as all text
+            // does on stdout; anything else (MessagePack) goes as it is.
+            Some((bytes, false)) => match std::str::from_utf8(&bytes) {
+                Ok(text) => output::stdout(text)?,
+                Err(_) => output::stdout_bytes(&bytes)?,
+            },
+            None => {}
         }
         Ok(())
     }

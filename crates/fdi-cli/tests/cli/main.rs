@@ -7,6 +7,7 @@ mod convert;
 mod fit;
 mod fresp;
 mod hostile;
+mod input;
 mod inspect;
 mod outputs;
 mod snapshots;
