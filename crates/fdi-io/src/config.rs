@@ -263,10 +263,10 @@ impl FitConfig {
             }
             check_order(format!("--max-order {m}"), m)?;
         }
-        if let Some(r2) = self.r2 {
-            if !(r2 > 0.0 && r2 <= 1.0) {
-                return Err(ConfigError::R2(r2));
-            }
+        if let Some(r2) = self.r2
+            && !(r2 > 0.0 && r2 <= 1.0)
+        {
+            return Err(ConfigError::R2(r2));
         }
         for (c, &order) in &self.orders {
             if order < 2 {
