@@ -352,9 +352,10 @@ fn sigint_during_a_fit_exits_130_and_leaves_no_temporary_file() {
         .stderr(Stdio::null())
         .spawn()
         .expect("the binary runs");
-    // Long enough for the handler to be installed (the first thing `main` does), usually short
-    // enough to land inside the fit; a run that finished first must have written everything.
-    std::thread::sleep(Duration::from_millis(150));
+    // The handler is installed (its thread runs) before the signal is sent, and the signal
+    // usually lands inside the fit; a run that finished first must have written everything.
+    wait_for_handler(child.id());
+    std::thread::sleep(Duration::from_millis(50));
     kill("INT", child.id());
     match wait_or_kill(&mut child) {
         Some(0) => assert_eq!(names(d), ["m.json", "m.ss", "r.html"]),
@@ -362,6 +363,27 @@ fn sigint_during_a_fit_exits_130_and_leaves_no_temporary_file() {
             assert_eq!(status, Some(130));
             no_temp_files(d);
         }
+    }
+}
+
+/// Waits until process `pid` runs its signal thread (named `signals`), for at most ten seconds;
+/// without `/proc`, a fixed half second.
+#[cfg(unix)]
+fn wait_for_handler(pid: u32) {
+    let tasks = format!("/proc/{pid}/task");
+    if !Path::new("/proc/self/task").exists() {
+        std::thread::sleep(Duration::from_millis(500));
+        return;
+    }
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(10) {
+        let running = std::fs::read_dir(&tasks).into_iter().flatten().flatten().any(|t| {
+            std::fs::read_to_string(t.path().join("comm")).is_ok_and(|c| c.trim() == "signals")
+        });
+        if running {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
     }
 }
 
