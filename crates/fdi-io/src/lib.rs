@@ -22,7 +22,10 @@
 //!
 //! No reader converts conventions; [`convention`] holds the explicit, named conversions
 //! (z-up to z-down axes, VERES to Fossen axes, force/motion transpose, reference point).
-//! Files are written with [`write_atomic`] (temporary file, then rename).
+//! Files are written through an [`output::OutputSet`]: every output of a run staged in a
+//! temporary file beside its target and renamed into place together, special files (a FIFO,
+//! `/dev/null`) written directly, inputs never overwritten; [`write_atomic`] is the set of one
+//! file, and [`remove_temp_files`] is for a front end's signal handler.
 //!
 //! # Example
 //! ```
@@ -53,7 +56,6 @@
 //! - T. I. Fossen (2011), *Handbook of Marine Craft Hydrodynamics and Motion Control*, Wiley
 //!   (axes and the transformation of rigid-body matrices).
 
-mod atomic;
 mod bridge;
 pub mod capytaine;
 pub mod config;
@@ -68,20 +70,23 @@ pub mod mat;
 pub mod model;
 pub mod nemoh;
 pub mod neutral;
+pub mod output;
 mod read;
 pub mod recon;
 mod table;
+mod temp;
 #[cfg(test)]
 mod testutil;
 mod text;
 pub mod veres;
 pub mod wamit;
 
-pub use atomic::write_atomic;
 pub use database::{
     Coefficients, Format, HydroDatabase, Matrix, RhoSource, Source, Warning, WarningCode,
 };
 pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 /// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
 pub use fdi_radiation::UnknownName;
+pub use output::write_atomic;
 pub use read::{Read, ReadOptions, detect, read};
+pub use temp::remove_temp_files;

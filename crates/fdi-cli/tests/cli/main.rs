@@ -9,6 +9,7 @@ mod fresp;
 mod hostile;
 mod input;
 mod inspect;
+mod outputs;
 mod snapshots;
 
 /// Runs the binary with `args` in `dir`.
