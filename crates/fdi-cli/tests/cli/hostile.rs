@@ -121,15 +121,11 @@ fn check(case: &Case, dir: &Path) -> Vec<String> {
     if ran.stderr.contains("panicked") || ran.stderr.contains("RUST_BACKTRACE") {
         problem(format!("panicked: {}", ran.stderr));
     }
-    if let Some(want) = &case.stderr {
-        if !ran.stderr.contains(want.as_str()) {
-            problem(format!("stderr lacks {want:?}: {}", ran.stderr));
-        }
+    if let Some(want) = case.stderr.as_deref().filter(|w| !ran.stderr.contains(w)) {
+        problem(format!("stderr lacks {want:?}: {}", ran.stderr));
     }
-    if let Some(want) = &case.stdout {
-        if !ran.stdout.contains(want.as_str()) {
-            problem(format!("stdout lacks {want:?}"));
-        }
+    if let Some(want) = case.stdout.as_deref().filter(|w| !ran.stdout.contains(w)) {
+        problem(format!("stdout lacks {want:?}"));
     }
     if ran.code == 1 {
         let file = case.names.as_deref().or(case.files.first().map(String::as_str)).unwrap_or("");
@@ -272,8 +268,8 @@ const LARGE: &[Large] = &[
 
 #[test]
 fn large_inputs_run_in_bounded_time_and_memory() {
+    // Slow (a 34 MB CSV among them): only with FDI_SLOW_TESTS, as CI runs them.
     if std::env::var_os("FDI_SLOW_TESTS").is_none() {
-        eprintln!("skipped: set FDI_SLOW_TESTS=1 to run the large hostile inputs");
         return;
     }
     let mut problems = Vec::new();
