@@ -128,6 +128,7 @@ def main():
     write("drop-nan.toml", '[coupling."3-3"]\ndrop = [nan]\n')
     write("rho-nan.toml", "rho = nan\n")
     write("maxorder.toml", "max_order = 1000\n")
+    write("good.toml", "r2 = 0.98\n")
 
     # fresp: an all-zero response.
     fresp = ["omega,re,im"] + [f"{0.1 * (j + 1)},0,0" for j in range(20)]

@@ -158,7 +158,7 @@ fn every_case_of_the_corpus_keeps_its_promises() {
     let root = corpus_dir();
     let text = std::fs::read_to_string(root.join("cases.toml")).expect("cases.toml");
     let corpus: Corpus = toml::from_str(&text).expect("cases.toml parses");
-    assert!(corpus.case.len() >= 38, "the corpus shrank to {} cases", corpus.case.len());
+    assert!(corpus.case.len() >= 48, "the corpus shrank to {} cases", corpus.case.len());
     let mut names: Vec<&str> = corpus.case.iter().map(|c| c.name.as_str()).collect();
     names.sort_unstable();
     names.dedup();
