@@ -169,7 +169,7 @@ pub(crate) enum FrespCommand {
 /// Arguments of `fdi fresp fit`.
 #[derive(Debug, Args)]
 pub(crate) struct FrespFitArgs {
-    /// CSV file with a header and columns `omega,re,im` (rad/s, real part, imaginary part), optional `weight`.
+    /// CSV file (`-` for standard input) with a header and columns `omega,re,im` (rad/s, real part, imaginary part), optional `weight`.
     pub(crate) data: PathBuf,
     /// Numerator degree M.
     #[arg(long = "num", value_name = "M")]

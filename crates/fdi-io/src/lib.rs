@@ -88,5 +88,5 @@ pub use error::{ReadError, ReadErrorKind, WriteError, WriteErrorKind};
 /// The error of [`Format`]'s `FromStr` (fdi-fit's, shared by every option enum).
 pub use fdi_radiation::UnknownName;
 pub use output::write_atomic;
-pub use read::{Read, ReadOptions, detect, read};
+pub use read::{Read, ReadOptions, detect, read, read_text_input};
 pub use temp::remove_temp_files;

@@ -158,6 +158,17 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
     })
 }
 
+/// Reads a text input that is not a hydrodynamic database (a frequency-response CSV, say) the
+/// way [`read`] reads its inputs: once, from a file, a pipe or FIFO, a character device or `-`
+/// (standard input), never beyond the text limit (256 MiB).
+///
+/// # Errors
+/// [`ReadErrorKind::Io`] when the input cannot be read or is a directory,
+/// [`ReadErrorKind::TooLarge`] beyond the limit; both name the path (`<stdin>` for `-`).
+pub fn read_text_input(path: &Path) -> Result<String, ReadError> {
+    crate::text::read_text(path)
+}
+
 /// Recognises the format of a file from its first bytes `head` and its extension.
 ///
 /// NetCDF signatures (`CDF\x01`, `CDF\x02`, `CDF\x05`, `\x89HDF`) mean Capytaine whatever the

@@ -27,10 +27,13 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
             args.zeros_at_origin, args.num
         )));
     }
-    if !path.exists() {
+    if path.as_os_str() != "-" && !path.exists() {
         return Err(usage(format!("{}: no such file", path.display())));
     }
-    let text = read_bounded(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = fdi_io::read_text_input(path)?;
+    // Messages name standard input as the readers do.
+    let shown = if path.as_os_str() == "-" { Path::new("<stdin>") } else { path.as_path() };
+    let path = shown;
     let samples = parse_csv(&text).map_err(|e| anyhow::anyhow!("{}:{e}", path.display()))?;
     if !samples.response.is_empty() && samples.response.iter().all(|h| h.norm() == 0.0) {
         bail!("{}: the response is zero at every frequency: nothing to fit", path.display());
@@ -58,24 +61,6 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
     } else {
         output::stdout(&summary.human(path))
     }
-}
-
-/// Largest frequency-response CSV read, bytes (256 MiB, the text limit of fdi-io's readers):
-/// a link to `/dev/zero` or an endless pipe fails instead of exhausting memory.
-const MAX_CSV_BYTES: u64 = 1 << 28;
-
-/// The text of `path`, at most [`MAX_CSV_BYTES`] (never more than one byte beyond is read).
-fn read_bounded(path: &Path) -> anyhow::Result<String> {
-    use std::io::Read as _;
-    if path.is_dir() {
-        bail!("is a directory, expected a file");
-    }
-    let mut text = String::new();
-    std::fs::File::open(path)?.take(MAX_CSV_BYTES + 1).read_to_string(&mut text)?;
-    if text.len() as u64 > MAX_CSV_BYTES {
-        bail!("larger than the limit of {MAX_CSV_BYTES} bytes");
-    }
-    Ok(text)
 }
 
 /// The JSON document of `fdi fresp fit --json`.
