@@ -308,8 +308,8 @@ impl FitConfig {
     ///
     /// # Errors
     ///
-    /// [`ConfigError`] for a coupling name that does not parse or is out of range, an order
-    /// below 2, a drop that does not parse, `max_order` below 2 or `r2` outside (0, 1].
+    /// [`ConfigError`] for a coupling name that does not parse or is out of range, a drop that
+    /// does not parse, and every value [`FitConfig::check`] refuses.
     pub fn to_plan(&self, n_dofs: usize) -> Result<Plan, ConfigError> {
         self.check()?;
         let mut plan = Plan::default();
@@ -325,16 +325,11 @@ impl FitConfig {
         plan.a_inf = self.ainf.unwrap_or_default();
         let options = &mut plan.options;
         options.method = self.method.unwrap_or(Method::SanathananKoerner);
+        // Every value was checked above (`check`).
         if let Some(m) = self.max_order {
-            if m < 2 {
-                return Err(ConfigError::MaxOrder(m));
-            }
             options.max_order = m;
         }
         if let Some(r2) = self.r2 {
-            if !(r2 > 0.0 && r2 <= 1.0) {
-                return Err(ConfigError::R2(r2));
-            }
             options.r2_threshold = r2;
         }
         options.order_rule = self.order_rule.unwrap_or_default();
@@ -343,9 +338,6 @@ impl FitConfig {
         plan.wmax = self.wmax;
         for (c, &order) in &self.orders {
             let coupling = parse_coupling(c, n_dofs)?;
-            if order < 2 {
-                return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
-            }
             plan.orders.push(OrderRequest {
                 coupling,
                 order,
@@ -354,9 +346,6 @@ impl FitConfig {
         }
         for (c, cc) in &self.coupling {
             let coupling = parse_coupling(c, n_dofs)?;
-            if let Some(order) = cc.order.filter(|&o| o < 2) {
-                return Err(ConfigError::InvalidOrder(format!("{c}={order}")));
-            }
             plan.couplings.push(CouplingRequest {
                 coupling,
                 wmin: cc.wmin,
