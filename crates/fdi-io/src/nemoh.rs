@@ -92,17 +92,10 @@ pub fn parse_beside(
     path: Option<&Path>,
     options: &NemohOptions,
 ) -> Result<HydroDatabase, ReadError> {
-    let dir = path.map(|p| p.parent().unwrap_or(Path::new(".")));
-    let parent = dir.and_then(Path::parent);
-    let irf_path =
-        [dir.map(|d| d.join("IRF.tec")), parent.map(|p| p.join("Results").join("IRF.tec"))]
-            .into_iter()
-            .flatten()
-            .find(|p| p.is_file());
-    let cal_path = [dir.map(|d| d.join("Nemoh.cal")), parent.map(|p| p.join("Nemoh.cal"))]
-        .into_iter()
-        .flatten()
-        .find(|p| p.is_file());
+    let (irf_path, cal_path) = match path {
+        Some(p) => side_files(p),
+        None => (None, None),
+    };
     let irf = irf_path.as_ref().map(|p| text::read_text(p).map(|t| (p.clone(), t))).transpose()?;
     let cal = match &cal_path {
         Some(p) => Some(parse_cal(&text::read_text(p)?).map_err(|e| e.with_path(p))?),
@@ -114,6 +107,29 @@ pub fn parse_beside(
         db.source.metadata.push(("cal_file".into(), p.display().to_string()));
     }
     Ok(db)
+}
+
+/// `IRF.tec` and `Nemoh.cal` of the run of the `RadiationCoefficients.tec` at `path`, where
+/// they exist: beside it, or `Results/IRF.tec` and `Nemoh.cal` one directory up.
+fn side_files(path: &Path) -> (Option<PathBuf>, Option<PathBuf>) {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let parent = dir.parent();
+    let irf = [Some(dir.join("IRF.tec")), parent.map(|p| p.join("Results").join("IRF.tec"))]
+        .into_iter()
+        .flatten()
+        .find(|p| p.is_file());
+    let cal = [Some(dir.join("Nemoh.cal")), parent.map(|p| p.join("Nemoh.cal"))]
+        .into_iter()
+        .flatten()
+        .find(|p| p.is_file());
+    (irf, cal)
+}
+
+/// The files [`parse_beside`] reads beside the `.tec` at `path` that exist (`IRF.tec`,
+/// `Nemoh.cal`).
+pub fn companion_files(path: &Path) -> Vec<PathBuf> {
+    let (irf, cal) = side_files(path);
+    irf.into_iter().chain(cal).collect()
 }
 
 /// Parses the text of `RadiationCoefficients.tec`, and of `IRF.tec` when given (for A∞).

@@ -1,7 +1,7 @@
 //! One entry point for every reader: [`read`] detects the format of a file (by content, then
 //! extension) unless [`ReadOptions::format`] names it, and passes on the options that apply.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::database::{Format, HydroDatabase, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
@@ -55,6 +55,10 @@ pub struct Read {
     pub sha256: String,
     /// The input's name in messages: the path, or `<stdin>` for `-`.
     pub name: String,
+    /// The files of the same run read or kept beside the input (WAMIT's `.out`, `.cfg` and
+    /// `.hst`, Nemoh's `IRF.tec` and `Nemoh.cal`) that exist; empty for standard input. A
+    /// front end protects them, like the input, from being overwritten by an output.
+    pub companions: Vec<PathBuf>,
 }
 
 /// Reads the hydrodynamic database in `path`, whatever code wrote it, and says which reader
@@ -150,11 +154,17 @@ pub fn read(path: &Path, options: &ReadOptions) -> Result<Read, ReadError> {
             ),
         });
     }
+    let companions = match (beside, format) {
+        (Some(p), Format::Wamit) => wamit::companion_files(p),
+        (Some(p), Format::Nemoh) => nemoh::companion_files(p),
+        _ => Vec::new(),
+    };
     Ok(Read {
         database: db,
         reader: format,
         sha256: text::sha256_hex(&bytes),
         name: shown.display().to_string(),
+        companions,
     })
 }
 

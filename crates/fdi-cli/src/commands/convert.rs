@@ -17,12 +17,10 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     // The target is resolved before the input is read: `-o INPUT` fails at once.
     let mut targets = Targets::new(&[&args.input])?;
     let target = targets.add("-o", &args.output)?;
-    let fdi_io::Read { database: db, reader, name: file, .. } =
+    let fdi_io::Read { database: db, reader, name: file, companions, .. } =
         super::read_database(&args.input, &read_options)?;
-    if reader == Format::Wamit {
-        for companion in fdi_io::wamit::companion_files(&args.input) {
-            targets.protect(&companion)?;
-        }
+    for companion in &companions {
+        targets.protect(companion)?;
     }
     let json = fdi_io::neutral::to_json(&db)?;
     let to_stdout = targets.writes_stdout();

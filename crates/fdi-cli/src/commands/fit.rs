@@ -40,10 +40,8 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
         rayon::spawn(|| ());
     }
     let read = super::read_database(&args.input, &settings.config.read_options())?;
-    if read.reader == fdi_io::Format::Wamit {
-        for companion in fdi_io::wamit::companion_files(&args.input) {
-            targets.targets.protect(&companion)?;
-        }
+    for companion in &read.companions {
+        targets.targets.protect(companion)?;
     }
     // The table shows no reader warnings; this one says that the data may not be the run the
     // user thinks (a `.out` of another run beside the `.1`), so it is printed before the fit.

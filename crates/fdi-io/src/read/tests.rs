@@ -336,3 +336,16 @@ fn a_database_without_frequency_samples_is_an_error() {
         );
     }
 }
+
+#[test]
+fn the_files_read_beside_the_input_are_named() {
+    let opts = ReadOptions::default();
+    let nemoh = read(&data("nemoh/v3/results/RadiationCoefficients.tec"), &opts).unwrap();
+    assert_eq!(nemoh.companions, [data("nemoh/v3/Nemoh.cal")]);
+    let v2 = read(&data("nemoh/v2/Results/RadiationCoefficients.tec"), &opts).unwrap();
+    assert_eq!(v2.companions, [data("nemoh/v2/Results/IRF.tec"), data("nemoh/v2/Nemoh.cal")]);
+    let wamit = read(&data("wamit/twobody.1"), &opts).unwrap();
+    assert_eq!(wamit.companions, [data("wamit/twobody.out")]);
+    let csv = read(&data("csv/heave-pitch.csv"), &opts).unwrap();
+    assert!(csv.companions.is_empty());
+}
