@@ -78,11 +78,7 @@ impl MatrixData {
     /// `max_freqs` (at least 2): at most `max_freqs` frequencies, `None` when there are not more.
     pub fn thinned(&self, max_freqs: usize) -> Option<MatrixData> {
         let nf = self.omega.len();
-        let max = max_freqs.max(2);
-        if nf <= max {
-            return None;
-        }
-        let stride = (nf - 1).div_ceil(max - 1);
+        let stride = self.thinning_stride(max_freqs)?;
         let mut picks: Vec<usize> = (0..nf).step_by(stride).collect();
         if picks.last() != Some(&(nf - 1)) {
             picks.push(nf - 1);
@@ -97,6 +93,13 @@ impl MatrixData {
             damping: pick(&self.damping),
             a_inf: self.a_inf.clone(),
         })
+    }
+
+    /// The `s` of [`thinned`](Self::thinned): every `s`-th frequency is kept; `None` when
+    /// there are not more than `max_freqs` (at least 2).
+    pub fn thinning_stride(&self, max_freqs: usize) -> Option<usize> {
+        let (nf, max) = (self.omega.len(), max_freqs.max(2));
+        (nf > max).then(|| (nf - 1).div_ceil(max - 1))
     }
 
     /// Number of degrees of freedom (6 per body).

@@ -563,13 +563,8 @@ pub fn run_with_progress(
 ) -> Result<Identification, PlanError> {
     let thinned = data.thinned(MAX_FIT_FREQUENCIES);
     let mut notes = Vec::new();
-    if let Some(t) = &thinned {
-        let (from, to) = (data.n_freqs(), t.n_freqs());
-        notes.push(Note::Thinned {
-            from,
-            to,
-            stride: (from - 1).div_ceil(MAX_FIT_FREQUENCIES - 1),
-        });
+    if let (Some(t), Some(stride)) = (&thinned, data.thinning_stride(MAX_FIT_FREQUENCIES)) {
+        notes.push(Note::Thinned { from: data.n_freqs(), to: t.n_freqs(), stride });
     }
     let data = thinned.as_ref().unwrap_or(data);
     let n = data.n_dofs();
