@@ -176,15 +176,7 @@ fn sweep_stale_at(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn names(dir: &Path) -> Vec<String> {
-        let mut v: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    }
+    use crate::testutil::dir_names;
 
     #[test]
     fn temp_files_carry_the_pid_and_are_removed_when_dropped() {
@@ -245,7 +237,7 @@ mod tests {
             "model.json".to_string(),
         ];
         kept.sort();
-        assert_eq!(names(d), kept);
+        assert_eq!(dir_names(d), kept);
         // A live pid is never swept, however old its file.
         touch(".fdi-1-init00.tmp", old);
         sweep_stale_at(d, SystemTime::now(), STALE_AGE, |_| false);

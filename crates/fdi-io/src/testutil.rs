@@ -51,3 +51,13 @@ pub(crate) fn sample(n_bodies: usize, n_generalised: usize, n_freqs: usize) -> H
         }],
     }
 }
+
+/// The names in `dir`, sorted.
+pub(crate) fn dir_names(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("read dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use crate::{fdi, stderr, stdout, tmp, write};
+use crate::{fdi, listing, stderr, stdout, tmp, write};
 
 /// The reader fixtures of fdi-io.
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../fdi-io/tests/data");
@@ -45,16 +45,6 @@ fn shape3(v: &Value) -> (usize, usize, usize) {
         }
     }
     (rows.len(), cols.len(), cols[0].as_array().unwrap().len())
-}
-
-/// The names in a directory, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 #[test]

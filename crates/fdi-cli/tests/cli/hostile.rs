@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 
 use serde::Deserialize;
 
+use crate::listing;
+
 /// A run of the corpus that takes longer is a failure: no input may make fdi work without end.
 const TIME_LIMIT: Duration = Duration::from_secs(120);
 
@@ -92,16 +94,6 @@ fn run(dir: &Path, args: &[String]) -> Ran {
     };
     // A signal (no code) is a crash: report it as -1.
     Ran { code: status.code().unwrap_or(-1), stdout: text(out), stderr: text(err) }
-}
-
-/// The names in `dir`, sorted.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("read dir")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 /// Runs `case` in a fresh directory holding `files` (already there) and checks every promise;

@@ -257,15 +257,8 @@ fn fresp_input_is_bounded() {
 fn fresp_reads_standard_input() {
     let dir = tmp();
     let csv = "omega,re,im\n0.5,0.4,0.1\n1,0.5,-0.5\n1.5,0.2,-0.6\n2,0.1,-0.5\n2.5,0.06,-0.4\n";
-    let mut child = Command::new(env!("CARGO_BIN_EXE_fdi"))
-        .args(["fresp", "fit", "-", "--num", "1", "--den", "2"])
-        .current_dir(dir.path())
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(csv.as_bytes()).unwrap();
-    let o = child.wait_with_output().unwrap();
+    let o =
+        fdi_stdin(dir.path(), &["fresp", "fit", "-", "--num", "1", "--den", "2"], csv.as_bytes());
     assert_eq!(o.status.code(), Some(0));
     assert!(
         stdout(&o).starts_with("<stdin>: 5 frequencies, 0.5000 .. 2.5000 rad/s;"),

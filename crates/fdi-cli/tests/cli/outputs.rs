@@ -11,24 +11,14 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
 
-use crate::{fdi, stderr, stdout, tmp, write};
+use crate::{fdi, listing, stderr, stdout, tmp, write};
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../fdi-io/tests/data");
 const DEMO: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/demo/demo.nc");
 
-/// The names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
 /// Asserts that no temporary file of fdi is left in `dir`.
 fn no_temp_files(dir: &Path) {
-    let left: Vec<String> = names(dir).into_iter().filter(|n| n.starts_with(".fdi-")).collect();
+    let left: Vec<String> = listing(dir).into_iter().filter(|n| n.starts_with(".fdi-")).collect();
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }
 
@@ -122,7 +112,7 @@ fn two_outputs_naming_one_file_are_refused() {
         exit_and_err(&o),
         (Some(2), "error: --hydrodyn m.ss and --report ./m.ss name the same file\n".into())
     );
-    assert_eq!(names(d), Vec::<String>::new());
+    assert_eq!(listing(d), Vec::<String>::new());
 }
 
 #[test]
@@ -134,8 +124,8 @@ fn a_directory_target_is_named() {
     assert_eq!(exit_and_err(&o), (Some(2), "error: writing sub: is a directory\n".into()));
     let o = fdi(d, &["convert", DEMO, "-o", "sub"]);
     assert_eq!(exit_and_err(&o), (Some(2), "error: writing sub: is a directory\n".into()));
-    assert_eq!(names(d), ["sub"]);
-    assert_eq!(names(&d.join("sub")), Vec::<String>::new());
+    assert_eq!(listing(d), ["sub"]);
+    assert_eq!(listing(&d.join("sub")), Vec::<String>::new());
 }
 
 #[test]
@@ -148,11 +138,11 @@ fn dash_is_stdout_for_every_output() {
     assert_eq!(model["schema"], "fdi-model");
     // The table goes to stderr, so stdout is the model file alone.
     assert!(stderr(&o).contains("couplings identified"), "{}", stderr(&o));
-    assert_eq!(names(d), ["m.ss"]);
+    assert_eq!(listing(d), ["m.ss"]);
     let o = fdi(d, &["fit", DEMO, "--hydrodyn", "-"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).starts_with("fdi 0.1.0 radiation state space of "), "{}", stdout(&o));
-    assert_eq!(names(d), ["m.ss"]);
+    assert_eq!(listing(d), ["m.ss"]);
     let o = fdi(d, &["fit", DEMO, "-o", "-", "--report", "-"]);
     assert_eq!(
         exit_and_err(&o),
@@ -161,7 +151,7 @@ fn dash_is_stdout_for_every_output() {
     let o = fdi(d, &["fit", DEMO, "-o", "-", "--json"]);
     assert_eq!(exit_and_err(&o), (Some(2), "error: --json and -o - both write to stdout\n".into()));
     assert!(stdout(&o).is_empty());
-    assert_eq!(names(d), ["m.ss"]);
+    assert_eq!(listing(d), ["m.ss"]);
 }
 
 #[cfg(unix)]
@@ -205,7 +195,7 @@ fn special_files_are_written_directly_and_stay_special() {
         let text = reader.join().unwrap();
         assert!(text.starts_with("fdi 0.1.0 radiation state space of "), "{text}");
         assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
-        assert_eq!(names(d), ["m.json", "pipe.ss"]);
+        assert_eq!(listing(d), ["m.json", "pipe.ss"]);
     }
     no_temp_files(d);
 }
@@ -223,7 +213,7 @@ fn a_symlink_target_replaces_the_file_it_points_to() {
     assert!(std::fs::symlink_metadata(d.join("m.json")).unwrap().file_type().is_symlink());
     let text = std::fs::read_to_string(d.join("real/m.json")).unwrap();
     assert!(text.contains("\"fdi-model\""), "{text}");
-    assert_eq!(names(&d.join("real")), ["m.json"]);
+    assert_eq!(listing(&d.join("real")), ["m.json"]);
     // `/dev/stdout` is stdout, whatever it is a link to.
     let o = fdi(d, &["fit", DEMO, "--hydrodyn", "/dev/stdout"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -245,7 +235,7 @@ fn the_outputs_of_a_run_are_written_together_or_not_at_all() {
         exit_and_err(&o),
         (Some(1), "error: writing nope/r.html: the directory `nope` does not exist\n".into())
     );
-    assert_eq!(names(d), Vec::<String>::new());
+    assert_eq!(listing(d), Vec::<String>::new());
     // HydroDyn takes rigid bodies only: a 1-DOF or 4-DOF file fails at the `.ss`, and the
     // model file is not written either (nor is an old one replaced).
     write(d, "m.json", "old");
@@ -270,7 +260,7 @@ fn the_outputs_of_a_run_are_written_together_or_not_at_all() {
             )
         );
         assert_eq!(std::fs::read_to_string(d.join("m.json")).unwrap(), "old");
-        assert_eq!(names(d), ["in.csv", "m.json"]);
+        assert_eq!(listing(d), ["in.csv", "m.json"]);
     }
 }
 
@@ -295,7 +285,7 @@ fn stale_temp_files_of_dead_runs_are_removed_by_the_next_run() {
     }
     let o = fdi(d, &["fit", DEMO, "-o", "m.json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert_eq!(names(d), [".fdi-4999999-fresh0.tmp", ".fdi-Zq81xw.tmp", "keep.txt", "m.json"]);
+    assert_eq!(listing(d), [".fdi-4999999-fresh0.tmp", ".fdi-Zq81xw.tmp", "keep.txt", "m.json"]);
 }
 
 /// Sends `signal` (`TERM`, `INT`) to `pid` with the `kill` command.
@@ -323,7 +313,7 @@ fn sigterm_while_committing_removes_the_temporary_files_and_exits_143() {
         .expect("the binary runs");
     let started = Instant::now();
     let staged = loop {
-        let temps = names(d).iter().filter(|n| n.starts_with(".fdi-")).count();
+        let temps = listing(d).iter().filter(|n| n.starts_with(".fdi-")).count();
         if temps == 2 || started.elapsed() > Duration::from_secs(120) {
             break temps;
         }
@@ -336,7 +326,7 @@ fn sigterm_while_committing_removes_the_temporary_files_and_exits_143() {
     let status = wait_or_kill(&mut child);
     assert_eq!(staged, 2, "the two temporary files were staged");
     assert_eq!(status, Some(143));
-    assert_eq!(names(d), ["pipe.ss"]);
+    assert_eq!(listing(d), ["pipe.ss"]);
 }
 
 #[cfg(unix)]
@@ -358,7 +348,7 @@ fn sigint_during_a_fit_exits_130_and_leaves_no_temporary_file() {
     std::thread::sleep(Duration::from_millis(50));
     kill("INT", child.id());
     match wait_or_kill(&mut child) {
-        Some(0) => assert_eq!(names(d), ["m.json", "m.ss", "r.html"]),
+        Some(0) => assert_eq!(listing(d), ["m.json", "m.ss", "r.html"]),
         status => {
             assert_eq!(status, Some(130));
             no_temp_files(d);

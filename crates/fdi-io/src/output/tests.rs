@@ -6,15 +6,7 @@
 use std::path::Path;
 
 use super::*;
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use crate::testutil::dir_names;
 
 #[cfg(unix)]
 fn char_device(path: &str) -> bool {
@@ -40,7 +32,7 @@ fn all_outputs_or_none_when_staging_fails() {
     let e = set.stage(b, b"ss").unwrap_err();
     assert!(e.to_string().contains("cannot create a temporary file in"), "{e}");
     drop(set);
-    assert_eq!(names(d), Vec::<String>::new());
+    assert_eq!(dir_names(d), Vec::<String>::new());
 }
 
 #[test]
@@ -60,7 +52,7 @@ fn commit_writes_every_output_and_leaves_no_temp() {
     set.commit().unwrap();
     assert_eq!(std::fs::read(d.join("old.json")).unwrap(), b"A");
     assert_eq!(std::fs::read(d.join("new.ss")).unwrap(), b"B");
-    assert_eq!(names(d), ["new.ss", "old.json"]);
+    assert_eq!(dir_names(d), ["new.ss", "old.json"]);
 }
 
 #[test]
@@ -76,7 +68,7 @@ fn an_unstaged_output_commits_nothing() {
         e.to_string(),
         format!("{}: nothing was staged for this output", d.join("b").display())
     );
-    assert_eq!(names(d), Vec::<String>::new());
+    assert_eq!(dir_names(d), Vec::<String>::new());
 }
 
 #[test]
@@ -177,7 +169,7 @@ fn a_symlink_to_a_file_replaces_the_file_and_keeps_the_link() {
     assert!(std::fs::symlink_metadata(d.join("new.ss")).unwrap().file_type().is_symlink());
     assert_eq!(std::fs::read(d.join("real/m.json")).unwrap(), b"new");
     assert_eq!(std::fs::read(d.join("real/new.ss")).unwrap(), b"ss");
-    assert_eq!(names(&d.join("real")), ["m.json", "new.ss"]);
+    assert_eq!(dir_names(&d.join("real")), ["m.json", "new.ss"]);
 }
 
 #[cfg(unix)]
@@ -218,7 +210,7 @@ fn dev_full_fails_before_any_rename() {
     let e = set.commit().unwrap_err();
     assert!(e.to_string().starts_with("/dev/full: cannot write: no space left on device"), "{e}");
     assert!(std::fs::metadata("/dev/full").unwrap().file_type().is_char_device());
-    assert_eq!(names(dir.path()), Vec::<String>::new());
+    assert_eq!(dir_names(dir.path()), Vec::<String>::new());
 }
 
 #[cfg(unix)]
@@ -243,7 +235,7 @@ fn a_fifo_is_written_directly() {
     set.commit().unwrap();
     assert_eq!(reader.join().unwrap(), b"through the pipe");
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
-    assert_eq!(names(dir.path()), ["pipe"]);
+    assert_eq!(dir_names(dir.path()), ["pipe"]);
 }
 
 #[cfg(unix)]
@@ -271,7 +263,7 @@ fn writes_and_replaces_without_leftovers() {
     write_atomic(&path, b"first").unwrap();
     write_atomic(&path, b"second").unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), b"second");
-    assert_eq!(names(dir.path()), ["db.json"]);
+    assert_eq!(dir_names(dir.path()), ["db.json"]);
 }
 
 #[test]
@@ -297,7 +289,7 @@ fn a_directory_in_the_way_is_named_and_kept() {
     let e = write_atomic(&path, b"x").unwrap_err();
     assert_eq!(e.to_string(), format!("{}: is a directory", path.display()));
     assert_eq!(std::fs::read(path.join("inside")).unwrap(), b"keep");
-    assert_eq!(names(dir.path()), ["taken"]);
+    assert_eq!(dir_names(dir.path()), ["taken"]);
 }
 
 #[test]
@@ -319,7 +311,7 @@ fn a_failed_rename_names_what_was_already_written() {
     assert!(shown.ends_with(&format!("(already written: {})", d.join("a").display())), "{shown}");
     assert_eq!(std::fs::read(d.join("a")).unwrap(), b"A");
     assert_eq!(std::fs::read(d.join("b/inside")).unwrap(), b"keep");
-    assert_eq!(names(d), ["a", "b"]);
+    assert_eq!(dir_names(d), ["a", "b"]);
 }
 
 #[cfg(unix)]
