@@ -56,8 +56,62 @@ pub struct StateSpace {
 impl StateSpace {
     /// Transfer matrix `C (jωI − A)⁻¹ B + D` at `omega` (rad/s), `p × m` row-major.
     ///
-    /// Solved by LU with partial pivoting (faer); entries are NaN if `jωI − A` is singular.
+    /// Block-diagonal (modal and assembled) systems are evaluated block by block in closed
+    /// form, O(n) per frequency; others by LU with partial pivoting (faer). Entries are NaN or
+    /// infinite if `jωI − A` is singular.
     pub fn eval_jw(&self, omega: f64) -> Vec<Complex64> {
+        match diagonal_blocks(self.n_states, &self.a) {
+            Some(blocks) => self.eval_blocks(&blocks, omega),
+            None => self.eval_lu(omega),
+        }
+    }
+
+    /// [`StateSpace::eval_jw`] at every frequency of `omega`, the block structure found once.
+    pub fn frequency_response(&self, omega: &[f64]) -> Vec<Vec<Complex64>> {
+        match diagonal_blocks(self.n_states, &self.a) {
+            Some(blocks) => omega.iter().map(|&w| self.eval_blocks(&blocks, w)).collect(),
+            None => omega.iter().map(|&w| self.eval_lu(w)).collect(),
+        }
+    }
+
+    /// `C (jωI − A)⁻¹ B + D` for block-diagonal `A` with the blocks of [`diagonal_blocks`]:
+    /// a 1×1 block `a` contributes `c b / (jω − a)`, a rotation block `[[σ, ω₀], [−ω₀, σ]]`
+    /// has `(sI − A)⁻¹ = [[s − σ, ω₀], [−ω₀, s − σ]] / ((s − σ)² + ω₀²)`.
+    fn eval_blocks(&self, blocks: &[(usize, usize)], omega: f64) -> Vec<Complex64> {
+        let n = self.n_states;
+        let (m, p) = (self.n_inputs, self.n_outputs);
+        let mut out: Vec<Complex64> = self.d.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+        let s = Complex64::new(0.0, omega);
+        for &(start, size) in blocks {
+            if size == 1 {
+                let g = 1.0 / (s - self.a[start * n + start]);
+                for j in 0..m {
+                    let x = g * self.b[start * m + j];
+                    for i in 0..p {
+                        out[i * m + j] += x * self.c[i * n + start];
+                    }
+                }
+            } else {
+                let sigma = self.a[start * n + start];
+                let w0 = self.a[start * n + start + 1];
+                let z = s - sigma;
+                let g = 1.0 / (z * z + w0 * w0);
+                for j in 0..m {
+                    let (b0, b1) = (self.b[start * m + j], self.b[(start + 1) * m + j]);
+                    let x0 = (z * b0 + w0 * b1) * g;
+                    let x1 = (z * b1 - w0 * b0) * g;
+                    for i in 0..p {
+                        out[i * m + j] +=
+                            x0 * self.c[i * n + start] + x1 * self.c[i * n + start + 1];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `C (jωI − A)⁻¹ B + D` by LU with partial pivoting, for any `A`.
+    fn eval_lu(&self, omega: f64) -> Vec<Complex64> {
         let n = self.n_states;
         let (m, p) = (self.n_inputs, self.n_outputs);
         let mut out: Vec<Complex64> = self.d.iter().map(|&v| Complex64::new(v, 0.0)).collect();
@@ -233,10 +287,11 @@ fn reproduction_error(ss: &StateSpace, kernel: &RationalFunction, poles: &[Compl
     let hi = mags.iter().copied().fold(0.0, f64::max);
     let (lo, hi) = if lo.is_finite() && hi > 0.0 { (lo * 1e-2, hi * 1e2) } else { (1e-3, 1e3) };
     let grid = log_grid(lo, hi, 200);
+    let response = ss.frequency_response(&grid);
     let (mut emax, mut kmax) = (0.0f64, 0.0f64);
-    for &w in &grid {
+    for (&w, h) in grid.iter().zip(&response) {
         let k = kernel.eval_jw(w);
-        let h = ss.eval_jw(w)[0];
+        let h = h[0];
         emax = emax.max((h - k).norm());
         kmax = kmax.max(k.norm());
     }

@@ -4,7 +4,7 @@
 //! `K(t) = (2/π) ∫₀^∞ B(ω) cos(ωt) dω` is evaluated with `B` piecewise linear between the data
 //! (and between `B(0) = 0`, the deep-water limit, and the first frequency); each segment's
 //! integral against `cos(ωt)` is computed exactly (a Filon-type rule, so long times are not
-//! limited by the grid spacing; 4-point Gauss–Legendre where `Δω·t < 0.02`, which avoids the
+//! limited by the grid spacing; a Taylor expansion about the segment start where `Δω·t < 0.02`, which avoids the
 //! cancellation of the closed form). The truncation at `ω_max` is handled by [`Tail`]:
 //! - [`Tail::Model`] continues the damping by the fitted model's `B̂(ω) = Re K̂(jω)` on a fine
 //!   logarithmic grid up to `ω_far = 100 max(ω_max, |pᵢ|)`, and beyond `ω_far` as below: the
@@ -70,72 +70,123 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
             b.push(k.eval_jw(wl).re);
         }
     }
-    let (wn, bn) = (w[w.len() - 1], b[b.len() - 1]);
-    let mut sc = vec![(0.0, 0.0); w.len()];
+    let nw = w.len();
+    let (wn, bn) = (w[nw - 1], b[nw - 1]);
+    // Segment slopes, and the narrowest segment: at times with `h_min t >= 0.02` every segment
+    // takes the closed form, whose first term telescopes (see `segment`).
+    let slope: Vec<f64> = (0..nw - 1).map(|s| (b[s + 1] - b[s]) / (w[s + 1] - w[s])).collect();
+    let h_min = w.windows(2).map(|p| p[1] - p[0]).fold(f64::INFINITY, f64::min);
+    let (mut sn, mut cs) = (vec![0.0; nw], vec![0.0; nw]);
+    let step = uniform_step(t);
+    // On a uniform grid the (sin, cos) of every node advance by one rotation per time step
+    // and are recomputed exactly every RESYNC steps, which bounds the accumulated rounding.
+    let (rot_s, rot_c): (Vec<f64>, Vec<f64>) = match step {
+        Some(dt) => w.iter().map(|&wl| (wl * dt).sin_cos()).unzip(),
+        None => (Vec::new(), Vec::new()),
+    };
     t.iter()
-        .map(|&ti| {
+        .enumerate()
+        .map(|(k, &ti)| {
             let ti = ti.abs();
             // sin and cos at every node once per time; each segment uses its two end points.
-            for (v, &wl) in sc.iter_mut().zip(&w) {
-                *v = (wl * ti).sin_cos();
+            if step.is_some() && k % RESYNC != 0 {
+                let rot = rot_s.iter().zip(&rot_c);
+                for ((s, c), (&rs, &rc)) in sn.iter_mut().zip(cs.iter_mut()).zip(rot) {
+                    (*s, *c) = (*s * rc + *c * rs, *c * rc - *s * rs);
+                }
+            } else {
+                for l in 0..nw {
+                    (sn[l], cs[l]) = (w[l] * ti).sin_cos();
+                }
             }
-            let mut acc = 0.0;
-            for s in 0..w.len() - 1 {
-                acc += segment(w[s], w[s + 1], b[s], b[s + 1], ti, sc[s], sc[s + 1]);
-            }
+            let mut acc = if h_min * ti >= SEGMENT_SERIES {
+                // Σ (b₊ sin₊ − b sin)/t telescopes; Σ m (cos₊ − cos)/t² remains.
+                let curvature: f64 =
+                    slope.iter().zip(cs.iter().zip(&cs[1..])).map(|(m, (c0, c1))| m * (c1 - c0)).sum();
+                (b[nw - 1] * sn[nw - 1] - b[0] * sn[0]) / ti + curvature / (ti * ti)
+            } else {
+                (0..nw - 1)
+                    .map(|s| {
+                        let (ends, sc) = ((w[s], w[s + 1]), ((sn[s], cs[s]), (sn[s + 1], cs[s + 1])));
+                        segment(ends, (b[s], b[s + 1]), ti, sc)
+                    })
+                    .sum()
+            };
             if !matches!(tail, Tail::Truncate) {
                 // ∫_W^∞ B_N (W/ω)² cos(ωt) dω = B_N W [cos(Wt) − Wt (π/2 − Si(Wt))].
                 let x = wn * ti;
-                acc += bn * wn * (sc[w.len() - 1].1 - x * (0.5 * PI - sine_integral(x)));
+                acc += bn * wn * (cs[nw - 1] - x * (0.5 * PI - sine_integral(x)));
             }
             2.0 / PI * acc
         })
         .collect()
 }
 
+/// Below this `h t` a segment is integrated by its Taylor expansion instead of the closed form
+/// (see [`segment`]).
+const SEGMENT_SERIES: f64 = 0.02;
+
+/// On a uniform time grid the node phases are advanced by rotation and recomputed exactly
+/// every this many steps (the rotation's rounding grows by about one ulp per step).
+const RESYNC: usize = 16;
+
+/// The step of `t` if it is uniform, non-negative and increasing to within rounding
+/// (`|t_k − t_0 − k Δt| ≤ 1e-14 max|t|`), as [`time_grid`] makes it.
+fn uniform_step(t: &[f64]) -> Option<f64> {
+    let n = t.len();
+    if n < 3 || t[0] < 0.0 {
+        return None;
+    }
+    let dt = (t[n - 1] - t[0]) / (n - 1) as f64;
+    let tol = 1e-14 * t[n - 1].abs();
+    let uniform = dt > 0.0
+        && dt.is_finite()
+        && t.iter().enumerate().all(|(k, &tk)| (tk - t[0] - k as f64 * dt).abs() <= tol);
+    uniform.then_some(dt)
+}
+
 /// `∫_a^b f(ω) cos(ωt) dω` for `f` linear from `(a, fa)` to `(b, fb)`, given
 /// `(sin at, cos at)` and `(sin bt, cos bt)`.
 ///
 /// The closed form loses about `ε/(ht)²` relative accuracy to cancellation (`h = b − a`), so
-/// below `ht = 0.02` (a loss of at most ~5e-13) 4-point Gauss–Legendre takes over, whose error
-/// is of order `(ht)⁸` there.
+/// below `ht = 0.02` (a loss of at most ~5e-13) the integral is expanded about `a` instead:
+/// with `x = ht` and `ω = a + hu`, `cos(ωt) = cos(at) cos(xu) − sin(at) sin(xu)`, and the
+/// moments `∫₀¹ uᵏ cos(xu) du`, `∫₀¹ uᵏ sin(xu) du` (k = 0, 1) are their Taylor series, five
+/// terms (truncation below 1e-18 there), with no cancellation and no further sine or cosine.
 fn segment(
-    a: f64,
-    b: f64,
-    fa: f64,
-    fb: f64,
+    (a, b): (f64, f64),
+    (fa, fb): (f64, f64),
     t: f64,
-    (sa, ca): (f64, f64),
-    (sb, cb): (f64, f64),
+    ((sa, ca), (sb, cb)): ((f64, f64), (f64, f64)),
 ) -> f64 {
     let h = b - a;
-    if h * t < 0.02 {
-        const X: [f64; 4] = [
-            -0.861_136_311_594_052_6,
-            -0.339_981_043_584_856_3,
-            0.339_981_043_584_856_3,
-            0.861_136_311_594_052_6,
-        ];
-        const W: [f64; 4] = [
-            0.347_854_845_137_453_9,
-            0.652_145_154_862_546_1,
-            0.652_145_154_862_546_1,
-            0.347_854_845_137_453_9,
-        ];
-        let (c, r) = (0.5 * (a + b), 0.5 * h);
-        return X
-            .iter()
-            .zip(&W)
-            .map(|(&x, &wt)| {
-                let om = c + r * x;
-                let f = fa + (fb - fa) * (om - a) / h;
-                wt * f * (om * t).cos()
-            })
-            .sum::<f64>()
-            * r;
+    let x = h * t;
+    if x < SEGMENT_SERIES {
+        let (c0, s0, c1, s1) = small_moments(x);
+        return h * (fa * (ca * c0 - sa * s0) + (fb - fa) * (ca * c1 - sa * s1));
     }
     let m = (fb - fa) / h;
     (fb * sb - fa * sa) / t + m * (cb - ca) / (t * t)
+}
+
+/// `(∫₀¹ cos(xu) du, ∫₀¹ sin(xu) du, ∫₀¹ u cos(xu) du, ∫₀¹ u sin(xu) du)` for small `x` by
+/// their Taylor series: `Σⱼ (−1)ʲ x²ʲ / ((2j)! (2j + k + 1))` and
+/// `Σⱼ (−1)ʲ x²ʲ⁺¹ / ((2j + 1)! (2j + k + 2))`, `j = 0..5`.
+fn small_moments(x: f64) -> (f64, f64, f64, f64) {
+    let x2 = x * x;
+    let (mut c0, mut s0, mut c1, mut s1) = (0.0, 0.0, 0.0, 0.0);
+    // term_c = (−1)ʲ x²ʲ/(2j)!, term_s = (−1)ʲ x²ʲ⁺¹/(2j+1)!.
+    let (mut term_c, mut term_s) = (1.0, x);
+    for j in 0..5 {
+        let n = (2 * j) as f64;
+        c0 += term_c / (n + 1.0);
+        c1 += term_c / (n + 2.0);
+        s0 += term_s / (n + 2.0);
+        s1 += term_s / (n + 3.0);
+        term_c *= -x2 / ((n + 1.0) * (n + 2.0));
+        term_s *= -x2 / ((n + 2.0) * (n + 3.0));
+    }
+    (c0, s0, c1, s1)
 }
 
 /// The sine integral `Si(x) = ∫₀ˣ sin(u)/u du` (series for |x| ≤ 4, continued fraction for E₁(jx) beyond).
