@@ -663,8 +663,12 @@ pub fn run_with_progress(
         notes.push(Note::AInfEstimated);
     }
     if plan.auto_clean {
-        for job in &mut jobs {
-            clean_job(data, job);
+        // Each coupling is cleaned on its own: in parallel when the plan allows it.
+        if plan.parallel {
+            use rayon::prelude::*;
+            jobs.par_iter_mut().for_each(|job| clean_job(data, job));
+        } else {
+            jobs.iter_mut().for_each(|job| clean_job(data, job));
         }
     }
 

@@ -66,6 +66,9 @@ struct Curve<'a> {
 }
 
 impl Curve<'_> {
+    /// What this quantity says about `run`; `None` when the run has fewer than three kept
+    /// samples on a side, a stencil cannot be formed, or its edges do not depart by the
+    /// threshold (so that it would pass [`Curve::passes`] at no contrast).
     fn evidence(&self, omega: &[f64], excluded: &mut [bool], run: &[usize]) -> Option<Evidence> {
         let n = self.values.len();
         let (first, last) = (run[0], *run.last()?);
@@ -87,6 +90,22 @@ impl Curve<'_> {
         let worst = |excluded: &[bool]| {
             neighbours.iter().filter_map(|&m| dev(excluded, m).map(|d| d.1)).fold(0.0, f64::max)
         };
+        // The edges first: a run whose edges do not depart by the threshold passes at no
+        // contrast, and most runs of a search end here, before the neighbours are examined.
+        for &m in run {
+            excluded[m] = true;
+        }
+        let edge_of = |excluded: &[bool], m: usize| dev(excluded, m).map(|d| d.1);
+        let edges = edge_of(excluded, first).zip(edge_of(excluded, last));
+        if edges.is_none_or(|(a, b)| a.min(b) <= self.threshold) {
+            for &m in run {
+                excluded[m] = false;
+            }
+            return None;
+        }
+        for &m in run {
+            excluded[m] = false;
+        }
         let rough = worst(excluded);
         for &m in run {
             excluded[m] = true;
