@@ -29,9 +29,9 @@ fn inputs() -> Vec<PathBuf> {
 fn bench_read(c: &mut Criterion) {
     let options = ReadOptions::default();
     for path in inputs() {
-        let name = path.file_name().map_or_else(|| path.display().to_string(), |n| {
-            n.to_string_lossy().into_owned()
-        });
+        let name = path
+            .file_name()
+            .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned());
         // A fixture that does not read is a broken bench, not a number.
         fdi_io::read(&path, &options).expect("the fixture reads");
         c.bench_function(&format!("read/{name}"), |b| {

@@ -16,8 +16,22 @@ pub(crate) const MAX_VALUES: usize = 1 << 24;
 
 /// The text of a file, bytes that are not UTF-8 replaced (so that a Latin-1 ship name in a
 /// header does not stop the reader; a corrupt number still fails with its line number).
+///
+/// Valid UTF-8 (nearly every input) is borrowed after one fast validation; only invalid input
+/// pays for the lossy copy.
 pub(crate) fn decode(bytes: &[u8]) -> Cow<'_, str> {
-    String::from_utf8_lossy(bytes)
+    match std::str::from_utf8(bytes) {
+        Ok(text) => Cow::Borrowed(text),
+        Err(_) => String::from_utf8_lossy(bytes),
+    }
+}
+
+/// [`decode`] for owned bytes: valid UTF-8 becomes the `String` without a copy.
+pub(crate) fn decode_owned(bytes: Vec<u8>) -> String {
+    match String::from_utf8(bytes) {
+        Ok(text) => text,
+        Err(e) => String::from_utf8_lossy(e.as_bytes()).into_owned(),
+    }
 }
 
 /// Largest input of a binary (NetCDF) file, bytes: 1 GiB.
@@ -185,7 +199,7 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
 
 /// Reads a file as text (see [`read_input`]), naming the path on failure.
 pub(crate) fn read_text(path: &Path) -> Result<String, ReadError> {
-    Ok(decode(&read_input(path, Limit::Text)?).into_owned())
+    Ok(decode_owned(read_input(path, Limit::Text)?))
 }
 
 /// The lines of `text` with their 1-based numbers, a trailing `\r` and a leading byte-order

@@ -157,56 +157,169 @@ pub fn parse(text: &str, options: &WamitOptions) -> Result<HydroDatabase, ReadEr
 
 /// Extracts ULEN, gravity, depth, NBODY and the version from the text of a `.out` log.
 ///
+/// Each value is the first one the log gives (a label with no value after it on its line is
+/// passed over). The header, up to the first "Wave period" line, is read line by line; the
+/// results after it (nearly all of a log) are only searched for what the header left
+/// unanswered and for further "Body number" lines, so a long log costs a few byte scans.
+///
 /// # Errors
 /// [`ReadErrorKind::Syntax`] or [`ReadErrorKind::Invalid`] when a "Length scale", "Gravity" or
 /// "Water depth" line holds no positive finite number.
 pub fn parse_out(text: &str) -> Result<OutInfo, ReadError> {
+    let labels = OutLabels::new();
     let mut info = OutInfo::default();
     let mut xbody_lines = 0usize;
     let mut max_body_number = 0usize;
-    let mut in_results = false;
-    for (line_no, line) in text::lines(text) {
-        if line.contains("Wave period") {
-            in_results = true;
+    // The header ends with the first "Wave period" line (included: it is read like the others).
+    let header_len = labels.wave_period.find(text.as_bytes()).map_or(text.len(), |pos| {
+        memchr::memchr(b'\n', &text.as_bytes()[pos..]).map_or(text.len(), |p| pos + p + 1)
+    });
+    let (header, tail) = text.split_at(header_len);
+    for (line_no, line) in text::lines(header) {
+        for (which, label) in labels.values.iter().enumerate() {
+            if !info.has(which)
+                && let Some(v) = token_after(label, line)
+            {
+                info.set(which, v, line_no)?;
+            }
         }
-        if info.version.is_none()
-            && let Some(pos) = line.find("WAMIT  Version")
+        // Bodies are counted before the results, not on the "Wave period" line itself.
+        if line.trim_start().starts_with("XBODY =")
+            && labels.wave_period.find(line.as_bytes()).is_none()
         {
-            info.version =
-                line[pos + "WAMIT  Version".len()..].split_whitespace().next().map(str::to_string);
-        }
-        if info.ulen.is_none()
-            && let Some(v) = value_after(line, "Length scale:")
-        {
-            info.ulen = Some(text::positive_number(v, line_no, "length scale")?);
-        }
-        if info.g.is_none()
-            && let Some(v) = value_after(line, "Gravity:")
-        {
-            info.g = Some(text::positive_number(v, line_no, "gravity")?);
-        }
-        if info.depth.is_none()
-            && let Some(v) = value_after(line, "Water depth:")
-        {
-            info.depth = Some(if v.eq_ignore_ascii_case("infinite") {
-                None
-            } else {
-                Some(text::positive_number(v, line_no, "water depth")?)
-            });
-        }
-        if !in_results && line.trim_start().starts_with("XBODY =") {
             xbody_lines += 1;
         }
-        if let Some(v) = value_after(line, "Body number: N=")
-            && let Ok(n) = v.parse::<usize>()
-            && n <= text::MAX_DOFS / 6
-        {
+        if let Some(n) = body_number(&labels.body_number, line) {
             max_body_number = max_body_number.max(n);
+        }
+    }
+    if !tail.is_empty() {
+        let first_line = 1 + memchr::memchr_iter(b'\n', header.as_bytes()).count();
+        // The values the header did not give, each at its first line with a value, taken in
+        // the order of the lines (and of the labels on one line), as a line-by-line reading would.
+        let mut found: Vec<(usize, usize, &str)> = Vec::new();
+        for (which, label) in labels.values.iter().enumerate() {
+            if info.has(which) {
+                continue;
+            }
+            let hit = label.finder.find_iter(tail.as_bytes()).find_map(|pos| {
+                token_after(label, line_at(tail, pos)).map(|v| (line_start(tail, pos), v))
+            });
+            if let Some((start, v)) = hit {
+                found.push((start, which, v));
+            }
+        }
+        found.sort_unstable_by_key(|&(start, which, _)| (start, which));
+        for (line_start, which, v) in found {
+            let line_no =
+                first_line + memchr::memchr_iter(b'\n', &tail.as_bytes()[..line_start]).count();
+            info.set(which, v, line_no)?;
+        }
+        let mut line_end = 0;
+        for pos in labels.body_number.finder.find_iter(tail.as_bytes()) {
+            if pos < line_end {
+                // Only the first "Body number" of a line counts.
+                continue;
+            }
+            let line = line_at(tail, pos);
+            line_end = line_start(tail, pos) + line.len();
+            if let Some(n) = body_number(&labels.body_number, line) {
+                max_body_number = max_body_number.max(n);
+            }
         }
     }
     let nbody = xbody_lines.max(max_body_number);
     info.nbody = (nbody > 0).then_some(nbody);
     Ok(info)
+}
+
+/// A label of the `.out` and its precomputed searcher.
+struct OutLabel {
+    text: &'static str,
+    finder: memchr::memmem::Finder<'static>,
+}
+
+impl OutLabel {
+    fn new(text: &'static str) -> Self {
+        OutLabel { text, finder: memchr::memmem::Finder::new(text) }
+    }
+}
+
+/// The labels [`parse_out`] looks for.
+struct OutLabels {
+    /// Version, length scale, gravity, water depth: the order of [`OutInfo::has`].
+    values: [OutLabel; 4],
+    wave_period: memchr::memmem::Finder<'static>,
+    body_number: OutLabel,
+}
+
+impl OutLabels {
+    fn new() -> Self {
+        OutLabels {
+            values: [
+                OutLabel::new("WAMIT  Version"),
+                OutLabel::new("Length scale:"),
+                OutLabel::new("Gravity:"),
+                OutLabel::new("Water depth:"),
+            ],
+            wave_period: memchr::memmem::Finder::new("Wave period"),
+            body_number: OutLabel::new("Body number: N="),
+        }
+    }
+}
+
+impl OutInfo {
+    /// Whether value `which` (in the order of [`OutLabels::values`]) is known.
+    fn has(&self, which: usize) -> bool {
+        match which {
+            0 => self.version.is_some(),
+            1 => self.ulen.is_some(),
+            2 => self.g.is_some(),
+            _ => self.depth.is_some(),
+        }
+    }
+
+    /// Records `value`, the token after label `which` on line `line_no`.
+    fn set(&mut self, which: usize, value: &str, line_no: usize) -> Result<(), ReadError> {
+        match which {
+            0 => self.version = Some(value.to_string()),
+            1 => self.ulen = Some(text::positive_number(value, line_no, "length scale")?),
+            2 => self.g = Some(text::positive_number(value, line_no, "gravity")?),
+            _ => {
+                self.depth = Some(if value.eq_ignore_ascii_case("infinite") {
+                    None
+                } else {
+                    Some(text::positive_number(value, line_no, "water depth")?)
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The first token after `label` on `line`.
+fn token_after<'a>(label: &OutLabel, line: &'a str) -> Option<&'a str> {
+    let pos = label.finder.find(line.as_bytes())?;
+    line.get(pos + label.text.len()..)?.split_whitespace().next()
+}
+
+/// The body number of a "Body number: N=" line, when it is one within the DOF bound.
+fn body_number(label: &OutLabel, line: &str) -> Option<usize> {
+    let n = token_after(label, line)?.parse::<usize>().ok()?;
+    (n <= text::MAX_DOFS / 6).then_some(n)
+}
+
+/// The byte offset in `text` of the start of the line holding offset `pos`.
+fn line_start(text: &str, pos: usize) -> usize {
+    memchr::memrchr(b'\n', &text.as_bytes()[..pos]).map_or(0, |p| p + 1)
+}
+
+/// The line of `text` holding offset `pos` (without its `\n` or `\r\n`).
+fn line_at(text: &str, pos: usize) -> &str {
+    let start = line_start(text, pos);
+    let end = memchr::memchr(b'\n', &text.as_bytes()[pos..]).map_or(text.len(), |p| pos + p);
+    let line = text.get(start..end).unwrap_or("");
+    line.strip_suffix('\r').unwrap_or(line)
 }
 
 /// Extracts `IPEROUT` (or `IPERIO`) and `NUMHDR` from the text of a `.cfg` file (`KEY=value`
@@ -259,12 +372,6 @@ fn sibling(path: &Path, ext: &str) -> Option<PathBuf> {
         .into_iter()
         .map(|e| path.with_extension(e))
         .find(|p| p.is_file())
-}
-
-/// The first token after `label` on `line`.
-fn value_after<'a>(line: &'a str, label: &str) -> Option<&'a str> {
-    let pos = line.find(label)?;
-    line[pos + label.len()..].split_whitespace().next()
 }
 
 /// Settings with where each came from, before the rows are read.

@@ -434,3 +434,132 @@ fn a_body_of_the_out_without_rows_in_the_1_is_a_warning() {
     let db = read(&one, &WamitOptions::default()).unwrap();
     assert!(db.warnings.iter().all(|w| w.code != WarningCode::BodyWithoutData));
 }
+
+/// The `.out` values given only after the first "Wave period" line are still found, at their
+/// line, and the header's own values win over later ones.
+#[test]
+fn out_values_after_the_header_are_found_at_their_line() {
+    let out = parse_out(
+        " WAMIT  Version\n Gravity:  9.8\n XBODY = 0\n Wave period = infinite\n XBODY = 1\n \
+         Length scale:   2.5\n Gravity:  1.0\n Body number: N=   3\n Water depth:  INFINITE\n \
+         WAMIT  Version 7.1\n",
+    )
+    .unwrap();
+    assert_eq!(
+        out,
+        OutInfo {
+            ulen: Some(2.5),
+            g: Some(9.8),
+            depth: Some(None),
+            nbody: Some(3),
+            version: Some("7.1".into())
+        }
+    );
+    assert_eq!(
+        parse_out(" Wave period = zero\r\n x\r\n Water depth:  -4\r\n Length scale: -1\r\n")
+            .unwrap_err()
+            .to_string(),
+        "line 3: invalid water depth: -4 (must be positive)"
+    );
+    // Two labels on one line after the header: checked in the header's order.
+    assert_eq!(
+        parse_out(" Wave period\n Gravity: -1  Length scale: -2\n").unwrap_err().to_string(),
+        "line 2: invalid length scale: -2 (must be positive)"
+    );
+}
+
+mod out_equivalence {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    /// The line-by-line reading of the whole `.out` that [`parse_out`] replaced (kept as the
+    /// reference: the faster reading must give the same answer, or the same error).
+    fn parse_out_by_lines(text: &str) -> Result<OutInfo, ReadError> {
+        fn value_after<'a>(line: &'a str, label: &str) -> Option<&'a str> {
+            let pos = line.find(label)?;
+            line[pos + label.len()..].split_whitespace().next()
+        }
+        let mut info = OutInfo::default();
+        let (mut xbody_lines, mut max_body_number, mut in_results) = (0usize, 0usize, false);
+        for (line_no, line) in text::lines(text) {
+            if line.contains("Wave period") {
+                in_results = true;
+            }
+            if info.version.is_none()
+                && let Some(v) = value_after(line, "WAMIT  Version")
+            {
+                info.version = Some(v.to_string());
+            }
+            if info.ulen.is_none()
+                && let Some(v) = value_after(line, "Length scale:")
+            {
+                info.ulen = Some(text::positive_number(v, line_no, "length scale")?);
+            }
+            if info.g.is_none()
+                && let Some(v) = value_after(line, "Gravity:")
+            {
+                info.g = Some(text::positive_number(v, line_no, "gravity")?);
+            }
+            if info.depth.is_none()
+                && let Some(v) = value_after(line, "Water depth:")
+            {
+                info.depth = Some(if v.eq_ignore_ascii_case("infinite") {
+                    None
+                } else {
+                    Some(text::positive_number(v, line_no, "water depth")?)
+                });
+            }
+            if !in_results && line.trim_start().starts_with("XBODY =") {
+                xbody_lines += 1;
+            }
+            if let Some(v) = value_after(line, "Body number: N=")
+                && let Ok(n) = v.parse::<usize>()
+                && n <= text::MAX_DOFS / 6
+            {
+                max_body_number = max_body_number.max(n);
+            }
+        }
+        let nbody = xbody_lines.max(max_body_number);
+        info.nbody = (nbody > 0).then_some(nbody);
+        Ok(info)
+    }
+
+    /// Pieces of `.out` lines: every label, values good and bad, and separators.
+    fn piece() -> impl Strategy<Value = &'static str> {
+        prop::sample::select(vec![
+            "WAMIT  Version",
+            "Length scale:",
+            "Gravity:",
+            "Water depth:",
+            "Body number: N=",
+            "XBODY =",
+            "Wave period",
+            " ",
+            "   ",
+            "\n",
+            "\r\n",
+            "\u{feff}",
+            "é",
+            "1.5",
+            "-2",
+            "0",
+            "7",
+            "200",
+            "infinite",
+            "x",
+        ])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2048))]
+
+        #[test]
+        fn parse_out_reads_as_the_whole_log_line_by_line(pieces in prop::collection::vec(piece(), 0..40)) {
+            let text: String = pieces.concat();
+            let got = parse_out(&text).map_err(|e| e.to_string());
+            let want = parse_out_by_lines(&text).map_err(|e| e.to_string());
+            prop_assert_eq!(got, want, "{:?}", text);
+        }
+    }
+}
