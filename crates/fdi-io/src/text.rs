@@ -155,6 +155,19 @@ fn read_limited(
     if n_head < head.len() {
         return Ok(buf);
     }
+    if size.is_some() {
+        // A regular file: read straight into the buffer sized for it, never past its capacity.
+        let room = (buf.capacity() - buf.len()) as u64;
+        std::io::Read::read_to_end(&mut std::io::Read::take(&mut *source, room), &mut buf)
+            .map_err(Bounded::Io)?;
+        if buf.len() as u64 > max {
+            return Err(Bounded::TooLarge(max));
+        }
+        if buf.len() < buf.capacity() {
+            return Ok(buf);
+        }
+        // The file grew while it was read: the rest is read as from a stream.
+    }
     let mut chunk = vec![0u8; CHUNK];
     loop {
         let n = match source.read(&mut chunk) {
@@ -211,6 +224,38 @@ pub(crate) fn lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
         .map(|(idx, line)| (idx + 1, line.strip_suffix('\r').unwrap_or(line)))
 }
 
+/// The whitespace-separated tokens of `line`, exactly as [`str::split_whitespace`] gives them.
+///
+/// An ASCII line without a vertical tab (the one ASCII character that Unicode counts as
+/// whitespace and [`u8::is_ascii_whitespace`] does not), which is every line of a real data
+/// file, is split byte by byte, without decoding characters.
+pub(crate) fn tokens(line: &str) -> Tokens<'_> {
+    if line.is_ascii() && memchr::memchr(0x0B, line.as_bytes()).is_none() {
+        Tokens::Ascii(line.split_ascii_whitespace())
+    } else {
+        Tokens::Unicode(line.split_whitespace())
+    }
+}
+
+/// The iterator of [`tokens`].
+pub(crate) enum Tokens<'a> {
+    /// An ASCII line.
+    Ascii(std::str::SplitAsciiWhitespace<'a>),
+    /// Any other line.
+    Unicode(std::str::SplitWhitespace<'a>),
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = &'a str;
+
+    fn next(&mut self) -> Option<&'a str> {
+        match self {
+            Tokens::Ascii(it) => it.next(),
+            Tokens::Unicode(it) => it.next(),
+        }
+    }
+}
+
 /// Parses a Fortran-formatted real: plain Rust syntax plus `D`/`d` exponents (`1.0D+03`) and
 /// the exponent without a letter that Fortran prints for three-digit exponents (`0.1234-100`).
 /// Returns `None` for anything else (including an empty token).
@@ -237,7 +282,17 @@ pub(crate) fn parse_f64(token: &str) -> Option<f64> {
 
 /// Parses a finite number at `line`, naming `what` it is in the error.
 pub(crate) fn number(token: &str, line: usize, what: &str) -> Result<f64, ReadError> {
-    match parse_f64(token) {
+    checked_number(token, parse_f64(token), line, what)
+}
+
+/// [`number`] for a token already parsed with [`parse_f64`] (`parsed`).
+pub(crate) fn checked_number(
+    token: &str,
+    parsed: Option<f64>,
+    line: usize,
+    what: &str,
+) -> Result<f64, ReadError> {
+    match parsed {
         Some(v) if v.is_finite() => Ok(v),
         Some(_) => Err(ReadError::at(
             line,
@@ -395,6 +450,16 @@ mod tests {
         assert_eq!(clip("a\u{1b}[2Jb"), "a\\u{1b}[2Jb");
         assert_eq!(clip("  plain  "), "plain");
         assert_eq!(clip(&"x".repeat(50)), format!("{}...", "x".repeat(40)));
+    }
+
+    #[test]
+    fn tokens_split_as_split_whitespace() {
+        for line in
+            ["  -0.1E+01  1 \t 3  7.7E+03\r", "a\x0Bb\x0Cc", "1\u{a0}2 \u{2003}3 é", "", "   "]
+        {
+            let want: Vec<_> = line.split_whitespace().collect();
+            assert_eq!(tokens(line).collect::<Vec<_>>(), want, "{line:?}");
+        }
     }
 
     #[test]

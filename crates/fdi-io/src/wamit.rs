@@ -527,7 +527,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
     for (line_no, line) in text::lines(text) {
         let mut tokens = [""; 5];
         let mut n = 0;
-        for token in line.split_whitespace() {
+        for token in text::tokens(line) {
             if n < tokens.len() {
                 tokens[n] = token;
             }
@@ -536,13 +536,14 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         if n == 0 {
             continue;
         }
-        if !seen_row && header.is_none() && text::parse_f64(tokens[0]).is_none() {
+        let first = text::parse_f64(tokens[0]);
+        if !seen_row && header.is_none() && first.is_none() {
             // NUMHDR=1 writes one text line first.
             header = Some(text::clip(line));
             continue;
         }
         seen_row = true;
-        let limit = text::parse_f64(tokens[0]).and_then(limit_flag).is_some();
+        let limit = first.and_then(limit_flag).is_some();
         if limit && !(4..=5).contains(&n) {
             return Err(ReadError::at(
                 line_no,
@@ -561,7 +562,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
                 },
             ));
         }
-        let per = text::number(tokens[0], line_no, "PER")?;
+        let per = text::checked_number(tokens[0], first, line_no, "PER")?;
         let freq = classify(per, iperout, line_no)?;
         let i = text::dof_index(tokens[1], line_no, "I")?;
         let j = text::dof_index(tokens[2], line_no, "J")?;
