@@ -111,9 +111,15 @@ pub struct Factored {
 
 impl Factored {
     /// Factorises `a` (rows ≥ cols) with right-hand side `b`.
-    pub fn new(a: Dense, b: &[f64]) -> Self {
+    pub fn new(mut a: Dense, b: &[f64]) -> Self {
+        Self::new_in_place(&mut a, b)
+    }
+
+    /// As [`Factored::new`], factorising `a` in place: its entries are overwritten (with the
+    /// reflectors), so that an iteration that rebuilds its matrix every step needs no copy.
+    pub fn new_in_place(a: &mut Dense, b: &[f64]) -> Self {
         let (rows, cols) = (a.rows, a.cols);
-        let Householder { a, mut rhs, scale, diag } = factorise(a, b);
+        let (mut rhs, scale, diag) = factorise_in_place(a, b);
         let mut r = vec![0.0; cols * cols];
         for j in 0..cols {
             for i in 0..j {
@@ -156,17 +162,23 @@ struct Householder {
 }
 
 /// Equilibrates and factorises `a` (rows ≥ cols), applying the reflections to `b`.
-fn factorise(a: Dense, b: &[f64]) -> Householder {
+fn factorise(mut a: Dense, b: &[f64]) -> Householder {
+    let (rhs, scale, diag) = factorise_in_place(&mut a, b);
+    Householder { a, rhs, scale, diag }
+}
+
+/// [`factorise`] in place: `a` receives the reflectors and `R`'s strict upper part; returns
+/// `(Qᵀ b, scale, diag)`.
+fn factorise_in_place(a: &mut Dense, b: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let cols = a.cols;
     debug_assert!(a.rows >= cols && b.len() == a.rows);
-    let mut a = a;
     let mut rhs = b.to_vec();
     let mut scale = vec![1.0; cols];
     let mut diag = vec![0.0; cols];
     // The kernel runs with the widest SIMD instruction set the processor has (AVX2 on most
     // x86-64), chosen at run time; the paths differ only in rounding.
-    pulp::Arch::new().dispatch(Qr { a: &mut a, rhs: &mut rhs, scale: &mut scale, diag: &mut diag });
-    Householder { a, rhs, scale, diag }
+    pulp::Arch::new().dispatch(Qr { a, rhs: &mut rhs, scale: &mut scale, diag: &mut diag });
+    (rhs, scale, diag)
 }
 
 /// The equilibration and QR kernel as a [`pulp::WithSimd`] operation, so that pulp compiles it

@@ -102,7 +102,8 @@ pub use fdi_fit::{
 pub use identify::{identify, identify_estimating_a_inf};
 pub use matrix::{
     CouplingFailure, CouplingModel, CouplingOverride, MatrixData, MatrixModel, MatrixOptions,
-    MimoPassivity, MimoStateSpace, StateBlock, identify_matrix, identify_matrix_with_progress,
+    MimoPassivity, MimoStateSpace, SHARE_TOLERANCE, StateBlock, identify_matrix,
+    identify_matrix_with_progress,
 };
 pub use model::{
     Admissibility, EnforcementReport, MinRealPart, OrderScanEntry, OrderSelection, PassivityReport,

@@ -332,25 +332,126 @@ pub fn identify_matrix_with_progress(
     }
     let total = jobs.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let run = |&(i, k, ov): &(usize, usize, Option<&CouplingOverride>)| {
+    // Couplings whose data repeat an earlier coupling's (symmetric bodies) are identified once.
+    let shared = shared_jobs(data, &jobs);
+    let unique: Vec<usize> = (0..jobs.len()).filter(|&j| shared[j].is_none()).collect();
+    let repeats = |j: usize| shared.iter().filter(|s| s.is_some_and(|(r, _)| r == j)).count();
+    let run = |&j: &usize| {
+        let (i, k, ov) = jobs[j];
         let result = identify_coupling(data, options, i, k, ov);
-        progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
-        (i, k, result)
+        // Once per coupling, the repeats of this one included.
+        for _ in 0..1 + repeats(j) {
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+        }
+        result
     };
     let results: Vec<_> = if options.parallel {
-        jobs.par_iter().map(run).collect()
+        unique.par_iter().map(run).collect()
     } else {
-        jobs.iter().map(run).collect()
+        unique.iter().map(run).collect()
     };
+    let mut slot: Vec<Option<usize>> = vec![None; jobs.len()];
+    for (p, &j) in unique.iter().enumerate() {
+        slot[j] = Some(p);
+    }
     let mut couplings = Vec::new();
     let mut failures = Vec::new();
-    for (i, k, r) in results {
+    for (j, &(i, k, ov)) in jobs.iter().enumerate() {
+        let r = match (shared[j], slot[j]) {
+            (None, Some(p)) => results[p].clone(),
+            (Some((rep, sign)), _) => match slot[rep].map(|p| &results[p]) {
+                Some(Ok(model)) => Ok(if sign < 0.0 { model.negated() } else { model.clone() }),
+                // A failure is not shared: the coupling gets its own attempt and message.
+                _ => identify_coupling(data, options, i, k, ov),
+            },
+            (None, None) => unreachable!("every unshared job is run"),
+        };
         match r {
             Ok(model) => couplings.push(CouplingModel { i, k, model }),
             Err(error) => failures.push(CouplingFailure { i, k, error }),
         }
     }
     Ok(MatrixModel { n_dofs: n, couplings, zero_couplings, skipped, failures })
+}
+
+/// Data of two couplings closer than this, relative to their largest magnitude, are the same
+/// coupling for identification: symmetric bodies repeat couplings (sway as surge, roll as
+/// pitch, the pairs `i-k`, `k-i` of a reciprocal solver) to the last few bits of the solver.
+pub const SHARE_TOLERANCE: f64 = 1e-12;
+
+/// For each job, the earlier job whose coupling it repeats and the sign between them
+/// (`+1` or `−1`; `−1` only between off-diagonal couplings), or `None`.
+///
+/// Two couplings are the same when they are of the same kind (diagonal or not), have the same
+/// override, and their added mass, damping and A∞ agree within [`SHARE_TOLERANCE`] of their
+/// largest magnitudes up to that sign. Candidates are found by hashing a coarse signature, so
+/// the cost is linear in the number of couplings; a pair whose signature rounds apart is
+/// simply not shared.
+fn shared_jobs(
+    data: &MatrixData,
+    jobs: &[(usize, usize, Option<&CouplingOverride>)],
+) -> Vec<Option<(usize, f64)>> {
+    use std::collections::HashMap;
+    let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    // The sign that makes the largest damping (else added mass) sample positive.
+    let orient = |i: usize, k: usize| {
+        let (a, b) = (data.added_mass(i, k), data.damping(i, k));
+        let v = if peak(b) > 0.0 { b } else { a };
+        let at = v.iter().enumerate().fold(0, |m, (j, x)| if x.abs() > v[m].abs() { j } else { m });
+        if v.get(at).is_some_and(|&x| x < 0.0) { -1.0 } else { 1.0 }
+    };
+    let signature = |i: usize, k: usize, sign: f64| -> Vec<i64> {
+        let mut key = vec![i64::from(i == k), if i == k { sign as i64 } else { 0 }];
+        for v in [data.added_mass(i, k), data.damping(i, k)] {
+            let m = peak(v);
+            let n = v.len();
+            for j in [0, n / 2, n.saturating_sub(1)] {
+                let x = if m > 0.0 { v.get(j).map_or(0.0, |x| sign * x / m) } else { 0.0 };
+                key.push((x * 1e6).round() as i64);
+            }
+        }
+        key
+    };
+    let close = |x: &[f64], y: &[f64], sign: f64| {
+        let m = peak(x).max(peak(y));
+        x.iter().zip(y).all(|(a, b)| (a - sign * b).abs() <= SHARE_TOLERANCE * m)
+    };
+    let same = |(i, k, ov): (usize, usize, Option<&CouplingOverride>),
+                (r, c, rov): (usize, usize, Option<&CouplingOverride>),
+                sign: f64| {
+        let ov_eq = match (ov, rov) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                (a.fixed_order, &a.drop_indices, a.omega_range, a.skip)
+                    == (b.fixed_order, &b.drop_indices, b.omega_range, b.skip)
+            }
+            _ => false,
+        };
+        let a_inf_eq = match (data.a_inf(i, k), data.a_inf(r, c)) {
+            (None, None) => true,
+            (Some(a), Some(b)) => (a - sign * b).abs() <= SHARE_TOLERANCE * a.abs().max(b.abs()),
+            _ => false,
+        };
+        ov_eq
+            && a_inf_eq
+            && close(data.added_mass(i, k), data.added_mass(r, c), sign)
+            && close(data.damping(i, k), data.damping(r, c), sign)
+    };
+    let mut buckets: HashMap<Vec<i64>, Vec<(usize, f64)>> = HashMap::new();
+    let mut shared = vec![None; jobs.len()];
+    for (j, &(i, k, ov)) in jobs.iter().enumerate() {
+        let sign = orient(i, k);
+        let bucket = buckets.entry(signature(i, k, sign)).or_default();
+        let found = bucket.iter().find(|&&(r, rsign)| {
+            let s = sign * rsign;
+            (i != k || s > 0.0) && same((i, k, ov), jobs[r], s)
+        });
+        match found {
+            Some(&(r, rsign)) => shared[j] = Some((r, sign * rsign)),
+            None => bucket.push((j, sign)),
+        }
+    }
+    shared
 }
 
 fn identify_coupling(

@@ -237,6 +237,19 @@ pub fn reconstruct_kernel(kernel: &RationalFunction, a_inf: f64, omega: &[f64]) 
 }
 
 impl RadiationModel {
+    /// The model of the negated data `−A(ω)`, `−B(ω)`: the numerator and A∞ change sign, the
+    /// poles, R² and reports do not. (Used for off-diagonal couplings that repeat another's
+    /// data with the opposite sign; passivity, which concerns diagonals, is kept as it is.)
+    pub fn negated(&self) -> RadiationModel {
+        let mut m = self.clone();
+        m.kernel.num = m.kernel.num.scale(-1.0);
+        m.a_inf = -m.a_inf;
+        for e in &mut m.order_scan {
+            e.a_inf = -e.a_inf;
+        }
+        m
+    }
+
     /// `Â(ω)`, `B̂(ω)`, `K̂(jω)` on any grid (rad/s), including beyond the data range.
     ///
     /// # Examples

@@ -245,7 +245,8 @@ impl Problem {
             // One factorisation of the Jacobian serves every trial λ of this iteration: the
             // damped step with Marquardt's scaling (the Jacobian's column norms) is a small
             // triangular least-squares problem (`Factored::solve_damped`).
-            let factored = lstsq::Factored::new(jac.clone(), &res);
+            // The next iteration rewrites every entry, so the Jacobian is factorised in place.
+            let factored = lstsq::Factored::new_in_place(&mut jac, &res);
             let mut improved = false;
             // At most 8 rejected trials per iteration (λ grows by 4⁸ ≈ 6.6e4): beyond that the
             // point is a minimum for practical purposes.

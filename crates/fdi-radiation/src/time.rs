@@ -101,13 +101,17 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
             }
             let mut acc = if h_min * ti >= SEGMENT_SERIES {
                 // Σ (b₊ sin₊ − b sin)/t telescopes; Σ m (cos₊ − cos)/t² remains.
-                let curvature: f64 =
-                    slope.iter().zip(cs.iter().zip(&cs[1..])).map(|(m, (c0, c1))| m * (c1 - c0)).sum();
+                let curvature: f64 = slope
+                    .iter()
+                    .zip(cs.iter().zip(&cs[1..]))
+                    .map(|(m, (c0, c1))| m * (c1 - c0))
+                    .sum();
                 (b[nw - 1] * sn[nw - 1] - b[0] * sn[0]) / ti + curvature / (ti * ti)
             } else {
                 (0..nw - 1)
                     .map(|s| {
-                        let (ends, sc) = ((w[s], w[s + 1]), ((sn[s], cs[s]), (sn[s + 1], cs[s + 1])));
+                        let (ends, sc) =
+                            ((w[s], w[s + 1]), ((sn[s], cs[s]), (sn[s + 1], cs[s + 1])));
                         segment(ends, (b[s], b[s + 1]), ti, sc)
                     })
                     .sum()

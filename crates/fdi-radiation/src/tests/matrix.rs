@@ -251,3 +251,51 @@ fn matrix_data_validation_names_the_problem() {
     assert_eq!(e, RadiationError::NonFiniteAInfEntry { index: 1, value: f64::INFINITY });
     assert_eq!(e.to_string(), "matrix data: a_inf[1] is inf");
 }
+
+/// A 2-DOF system whose couplings repeat each other: `K₂₂ = K₁₁` and `K₂₁ = −K₁₂` (as sway and
+/// surge of a symmetric body), the repeats perturbed by `eps` relative.
+fn repeating(eps: f64) -> MatrixData {
+    let omega = test_grid();
+    let nf = omega.len();
+    let diag = test_kernel(3, true);
+    let off = test_kernel(3, false);
+    let mut a = vec![0.0; 4 * nf];
+    let mut b = vec![0.0; 4 * nf];
+    let blocks =
+        [(0, &diag, 1.0, 1e7), (1, &off, 1.0, -2e6), (2, &off, -1.0, -2e6), (3, &diag, 1.0, 1e7)];
+    for (idx, kern, sign, ainf) in blocks {
+        let bump = if idx >= 2 { 1.0 + eps } else { 1.0 };
+        for (l, &w) in omega.iter().enumerate() {
+            let v = kern.eval_jw(w);
+            a[idx * nf + l] = sign * bump * (ainf + v.im / w);
+            b[idx * nf + l] = sign * bump * v.re;
+        }
+    }
+    let a_inf = vec![1e7, -2e6, 2e6 * (1.0 + eps), 1e7 * (1.0 + eps)];
+    MatrixData::new(2, omega, a, b, Some(a_inf)).unwrap()
+}
+
+#[test]
+fn couplings_that_repeat_another_share_its_model_with_the_sign() {
+    let m = identify_matrix(&repeating(0.0), &MatrixOptions::default()).unwrap();
+    let (d1, d2) = (m.model(0, 0).unwrap(), m.model(1, 1).unwrap());
+    assert_eq!(d1, d2);
+    let (o12, o21) = (m.model(0, 1).unwrap(), m.model(1, 0).unwrap());
+    assert_eq!(o12.kernel.den, o21.kernel.den);
+    assert_eq!(o12.kernel.num, o21.kernel.num.scale(-1.0));
+    assert_eq!(o12.a_inf, -o21.a_inf);
+    assert_eq!((o12.r2_a, o12.r2_b, o12.order), (o21.r2_a, o21.r2_b, o21.order));
+    // Below SHARE_TOLERANCE the data are the same coupling; well above it they are fitted on
+    // their own (a fit to other data gives other coefficients).
+    let near = identify_matrix(&repeating(1e-14), &MatrixOptions::default()).unwrap();
+    assert_eq!(
+        near.model(0, 1).unwrap().kernel.num,
+        near.model(1, 0).unwrap().kernel.num.scale(-1.0)
+    );
+    let far = identify_matrix(&repeating(1e-6), &MatrixOptions::default()).unwrap();
+    assert_ne!(far.model(0, 0).unwrap().kernel, far.model(1, 1).unwrap().kernel);
+    assert_ne!(
+        far.model(0, 1).unwrap().kernel.num,
+        far.model(1, 0).unwrap().kernel.num.scale(-1.0)
+    );
+}
