@@ -1,6 +1,7 @@
 //! Benchmarks of the radiation layer: a whole 6-DOF vessel (the 18 nonzero couplings of a
 //! ship-shaped body, 58 frequencies from 0.04 to 6 rad/s, automatic order search up to 20,
-//! Sanathanan–Koerner with 20 iterations), single-threaded and across couplings with rayon.
+//! Sanathanan–Koerner with 20 iterations), single-threaded and across couplings with rayon;
+//! one coupling's search and the verdict's impulse-response check of its model.
 //!
 //! The data come from known kernels of orders 2 to 6 with 0.5 % seeded noise, so the order
 //! search has to work as on real data.
@@ -8,6 +9,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use fdi_radiation::time::{Tail, compare_impulse, default_time_grid};
 use fdi_radiation::{MatrixData, MatrixOptions, identify, identify_matrix};
 use fdi_testkit::{PoleSpec, Rng, kernel, log_grid};
 
@@ -92,6 +94,16 @@ fn bench_vessel(c: &mut Criterion) {
     let a_inf = data.a_inf(2, 2).expect("given");
     c.bench_function("radiation/identify/heave-heave/auto", |bch| {
         bch.iter(|| identify(black_box(&heave), a_inf, black_box(&options)).expect("identify"))
+    });
+
+    // The verdict's impulse-response check of that model: the cosine transform of the damping
+    // continued by the model, against the model's impulse response, on 128 times.
+    let model = identify(&heave, a_inf, &options).expect("identify");
+    let t: Vec<f64> = default_time_grid(&model).into_iter().step_by(4).collect();
+    c.bench_function("radiation/compare_impulse/heave-heave/n_t=128", |bch| {
+        bch.iter(|| {
+            compare_impulse(black_box(&heave), black_box(&model), &t, Tail::Model(&model.kernel))
+        })
     });
 }
 
