@@ -484,36 +484,35 @@ impl Ctx {
         let cols = n + 1 + np;
         let len = self.len();
         let rows = 2 * len + 1;
-        let mut a = lstsq::Dense::zeros(rows, cols);
-        let mut b = vec![0.0; rows];
-        let mut scale = 0.0;
-        // Σₗ s̃ₗᵏ/Q₋₁(s̃ₗ) for the relaxation row, accumulated with the data rows.
-        let mut mean = vec![0.0; n + 1];
-        for l in 0..len {
-            let inv_q = 1.0 / qprev[l];
-            let inv = inv_q * self.sqrt_w[l];
-            let pw = &self.powers[l];
-            let hl = self.h[l] * inv;
-            scale += hl.norm_sqr();
-            for (mk, p) in mean.iter_mut().zip(pw) {
-                *mk += (p * inv_q).re;
-            }
-            for k in 0..=n {
-                let v = hl * pw[k];
-                a.set(2 * l, k, v.re);
-                a.set(2 * l + 1, k, v.im);
-            }
-            for k in 0..np {
-                let v = -pw[k + z] * inv;
-                a.set(2 * l, n + 1 + k, v.re);
-                a.set(2 * l + 1, n + 1 + k, v.im);
-            }
-        }
+        // Per sample: 1/Q₋₁, w/Q₋₁ and w H/Q₋₁.
+        let inv_q: Vec<Complex64> = qprev.iter().map(|q| 1.0 / q).collect();
+        let inv: Vec<Complex64> = inv_q.iter().zip(&self.sqrt_w).map(|(q, w)| q * w).collect();
+        let hl: Vec<Complex64> = self.h.iter().zip(&inv).map(|(h, i)| h * i).collect();
+        let scale: f64 = hl.iter().fold(0.0, |acc, h| acc + h.norm_sqr());
         // The relaxation row, weighted like the data rows: ‖w H/Q₋₁‖ / L.
         let beta = scale.sqrt() / len as f64;
-        for (k, mk) in mean.iter().enumerate() {
-            a.set(2 * len, k, beta * mk / len as f64);
+        // Column by column (the matrix is column-major), every entry written once.
+        let mut data = Vec::with_capacity(rows * cols);
+        for k in 0..=n {
+            // Σₗ s̃ₗᵏ/Q₋₁(s̃ₗ), the column's entry in the relaxation row.
+            let mut mean = 0.0;
+            for l in 0..len {
+                let pw = self.powers[l][k];
+                mean += (pw * inv_q[l]).re;
+                let v = hl[l] * pw;
+                data.extend([v.re, v.im]);
+            }
+            data.push(beta * mean / len as f64);
         }
+        for k in 0..np {
+            for l in 0..len {
+                let v = -self.powers[l][k + z] * inv[l];
+                data.extend([v.re, v.im]);
+            }
+            data.push(0.0);
+        }
+        let a = lstsq::Dense::from_col_major(rows, cols, data);
+        let mut b = vec![0.0; rows];
         b[2 * len] = beta;
         let sol = lstsq::solve(a, &b)?;
         let lead = sol.x[n];
@@ -546,18 +545,21 @@ impl Ctx {
     fn numerator_with(&self, qv: &[Complex64], m: usize, z: usize) -> Option<Polynomial> {
         let np = m + 1 - z;
         let rows = 2 * self.len();
-        let mut a = lstsq::Dense::zeros(rows, np);
-        let mut b = vec![0.0; rows];
-        for l in 0..self.len() {
-            let inv_q = Complex64::new(self.sqrt_w[l], 0.0) / qv[l];
-            for k in 0..np {
-                let v = self.powers[l][k + z] * inv_q;
-                a.set(2 * l, k, v.re);
-                a.set(2 * l + 1, k, v.im);
+        let inv_q: Vec<Complex64> =
+            self.sqrt_w.iter().zip(qv).map(|(&w, q)| Complex64::new(w, 0.0) / q).collect();
+        // Column by column (the matrix is column-major), every entry written once.
+        let mut data = Vec::with_capacity(rows * np);
+        for k in 0..np {
+            for (pw, iq) in self.powers.iter().zip(&inv_q) {
+                let v = pw[k + z] * iq;
+                data.extend([v.re, v.im]);
             }
-            let r = self.h[l] * self.sqrt_w[l];
-            b[2 * l] = r.re;
-            b[2 * l + 1] = r.im;
+        }
+        let a = lstsq::Dense::from_col_major(rows, np, data);
+        let mut b = Vec::with_capacity(rows);
+        for (h, w) in self.h.iter().zip(&self.sqrt_w) {
+            let r = h * w;
+            b.extend([r.re, r.im]);
         }
         let sol = lstsq::solve(a, &b)?;
         let mut p = vec![0.0; z];

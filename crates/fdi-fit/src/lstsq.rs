@@ -34,6 +34,27 @@ impl Dense {
         Dense { rows, cols, data: vec![0.0; rows * cols] }
     }
 
+    /// A `rows × cols` matrix from its entries in column-major order (column `j` is
+    /// `data[j * rows..(j + 1) * rows]`), for callers that write every entry: no zeroing pass.
+    ///
+    /// # Panics
+    ///
+    /// If `data.len() != rows * cols` (a caller bug).
+    pub fn from_col_major(rows: usize, cols: usize, data: Vec<f64>) -> Self {
+        assert_eq!(data.len(), rows * cols, "Dense::from_col_major: {rows} × {cols} entries");
+        Dense { rows, cols, data }
+    }
+
+    /// Column `j`, to fill a matrix column by column (contiguous writes).
+    ///
+    /// # Panics
+    ///
+    /// If `j >= cols` (a caller bug).
+    pub fn col_mut(&mut self, j: usize) -> &mut [f64] {
+        assert!(j < self.cols, "Dense::col_mut: column {j} of {}", self.cols);
+        &mut self.data[j * self.rows..(j + 1) * self.rows]
+    }
+
     /// Sets entry `(i, j)`.
     #[inline]
     pub fn set(&mut self, i: usize, j: usize, v: f64) {

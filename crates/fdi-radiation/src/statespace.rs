@@ -111,7 +111,7 @@ impl StateSpace {
     }
 
     /// `C (jωI − A)⁻¹ B + D` by LU with partial pivoting, for any `A`.
-    fn eval_lu(&self, omega: f64) -> Vec<Complex64> {
+    pub(crate) fn eval_lu(&self, omega: f64) -> Vec<Complex64> {
         let n = self.n_states;
         let (m, p) = (self.n_inputs, self.n_outputs);
         let mut out: Vec<Complex64> = self.d.iter().map(|&v| Complex64::new(v, 0.0)).collect();

@@ -216,31 +216,42 @@ impl Problem {
         let mut termination = Termination::MaxIterations;
         let mut jac = lstsq::ColMajor::zeros(rows, cols);
         let mut res = vec![0.0; rows];
+        let (mut inv_q, mut dq) = (Vec::with_capacity(self.len()), Vec::with_capacity(self.len()));
         for _ in 0..iterations {
             // Model m = ã + P̃/Q̃: ∂m/∂q̃ₖ = −P̃ s̃ᵏ/Q̃², ∂m/∂ã = 1, ∂m/∂p̃ₖ = s̃ᵏ/Q̃.
+            // The residuals and the per-sample factors first, then the Jacobian column by column.
+            inv_q.clear();
+            dq.clear();
             for l in 0..self.len() {
                 let (wr, wi) = (self.wr[l], self.wi[l]);
                 let qv = cur.q.eval_jw(self.s[l].im);
                 let pv = cur.p.eval_jw(self.s[l].im);
-                let inv_q = 1.0 / qv;
-                let e = self.h[l] - cur.a - pv * inv_q;
+                let iq = 1.0 / qv;
+                let e = self.h[l] - cur.a - pv * iq;
                 res[2 * l] = wr * e.re;
                 res[2 * l + 1] = wi * e.im;
-                let dq = -pv * inv_q * inv_q;
-                for k in 0..n {
-                    let v = dq * self.powers[l][k];
-                    jac.set(2 * l, k, wr * v.re);
-                    jac.set(2 * l + 1, k, wi * v.im);
+                inv_q.push(iq);
+                dq.push(-pv * iq * iq);
+            }
+            let weights = self.wr.iter().zip(&self.wi);
+            let column = |col: &mut [f64], k: usize, factor: &[Complex64]| {
+                for ((pair, (&wr, &wi)), (pw, f)) in
+                    col.chunks_exact_mut(2).zip(weights.clone()).zip(self.powers.iter().zip(factor))
+                {
+                    let v = *f * pw[k];
+                    (pair[0], pair[1]) = (wr * v.re, wi * v.im);
                 }
-                if self.with_constant {
-                    jac.set(2 * l, n, wr);
-                    jac.set(2 * l + 1, n, 0.0);
+            };
+            for k in 0..n {
+                column(jac.col_mut(k), k, &dq);
+            }
+            if self.with_constant {
+                for (pair, &wr) in jac.col_mut(n).chunks_exact_mut(2).zip(&self.wr) {
+                    (pair[0], pair[1]) = (wr, 0.0);
                 }
-                for k in 0..np {
-                    let v = self.powers[l][k] * inv_q;
-                    jac.set(2 * l, n + off + k, wr * v.re);
-                    jac.set(2 * l + 1, n + off + k, wi * v.im);
-                }
+            }
+            for k in 0..np {
+                column(jac.col_mut(n + off + k), k, &inv_q);
             }
             // One factorisation of the Jacobian serves every trial λ of this iteration: the
             // damped step with Marquardt's scaling (the Jacobian's column norms) is a small

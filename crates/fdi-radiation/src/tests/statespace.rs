@@ -145,3 +145,46 @@ proptest::proptest! {
         proptest::prop_assert!(d < 1e-8, "order {order}: realisation error {d:e} ({:?})", ss.realization);
     }
 }
+
+#[test]
+fn block_evaluation_agrees_with_the_lu_solve() {
+    // Modal realisations are evaluated block by block in closed form; the LU solve of
+    // (jωI − A) X = B is the reference, for single couplings and for an assembled MIMO system.
+    let omega = test_grid();
+    let grid = log_grid(1e-3, 1e3, 120);
+    let mut models = Vec::new();
+    for (order, diagonal) in [(2, true), (5, false), (8, true)] {
+        let data = synth_noisy(&test_kernel(order, diagonal), 1.0e6, &omega, 0.01, order as u64);
+        let mut o = RadiationOptions::default();
+        o.fixed_order = Some(order);
+        models.push(identify(&data, 1.0e6, &o).unwrap());
+    }
+    for m in &models {
+        let ss = m.to_state_space();
+        for &w in &grid {
+            let (fast, lu) = (ss.eval_jw(w)[0], ss.eval_lu(w)[0]);
+            assert!((fast - lu).norm() <= 1e-10 * lu.norm(), "ω = {w}: {fast} vs {lu}");
+        }
+    }
+    // Two DOFs: 1-1, 2-1 and 2-2 in one block-diagonal system.
+    let mut matrix = crate::MatrixModel {
+        n_dofs: 2,
+        couplings: Vec::new(),
+        zero_couplings: Vec::new(),
+        skipped: Vec::new(),
+        failures: Vec::new(),
+    };
+    for (m, (i, k)) in models.iter().zip([(0, 0), (1, 0), (1, 1)]) {
+        matrix.couplings.push(crate::CouplingModel { i, k, model: m.clone() });
+    }
+    let mimo = matrix.to_state_space().system;
+    assert_eq!(mimo.realization, Realization::Assembled);
+    let response = mimo.frequency_response(&grid);
+    for (&w, fast) in grid.iter().zip(&response) {
+        let lu = mimo.eval_lu(w);
+        let scale = lu.iter().fold(0.0f64, |s, v| s.max(v.norm()));
+        for (f, l) in fast.iter().zip(&lu) {
+            assert!((f - l).norm() <= 1e-10 * scale, "ω = {w}: {f} vs {l}");
+        }
+    }
+}

@@ -118,3 +118,22 @@ fn time_grid_rejects_bad_input() {
     assert_eq!(time_grid(1.0, 1).unwrap_err(), RadiationError::TimeGrid { t_max: 1.0, n: 1 });
     assert!(retardation_from_damping(&[1.0, 0.5], &[0.0, 0.0], &[0.0], Tail::Truncate).is_err());
 }
+
+#[test]
+fn uniform_grids_advance_phases_by_rotation_without_losing_accuracy() {
+    // On a uniform grid the node phases are rotated from step to step (recomputed every few
+    // steps); time by time, each transform takes the direct sine and cosine. Long times and a
+    // model tail to 100 ω_max make thousands of radians of phase per node.
+    let k = test_kernel(4, true);
+    let omega = log_grid(0.03, 6.0, 58);
+    let damping: Vec<f64> = omega.iter().map(|&w| k.eval_jw(w).re).collect();
+    let t = time_grid(300.0, 512).unwrap();
+    for tail in [Tail::Model(&k), Tail::InverseSquare, Tail::Truncate] {
+        let rotated = retardation_from_damping(&omega, &damping, &t, tail).unwrap();
+        let scale = rotated.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (ti, r) in t.iter().zip(&rotated) {
+            let direct = retardation_from_damping(&omega, &damping, &[*ti], tail).unwrap()[0];
+            assert!((r - direct).abs() <= 1e-12 * scale, "t = {ti}: {r} vs {direct}");
+        }
+    }
+}
