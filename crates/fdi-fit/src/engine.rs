@@ -365,6 +365,8 @@ struct Ctx {
     sqrt_w: Vec<f64>,
     /// `powers[l][k] = s̃ₗᵏ` for `k = 0..=max_degree`.
     powers: Vec<Vec<Complex64>>,
+    /// The same by degree, `by_degree[k][l] = s̃ₗᵏ`: the columns of the least-squares matrices.
+    by_degree: Vec<Vec<Complex64>>,
     /// `Σ wₗ |H̃ₗ|²`, the normalisation of the relative cost.
     norm: f64,
 }
@@ -378,7 +380,7 @@ impl Ctx {
         let s: Vec<Complex64> = omega.iter().map(|&w| Complex64::new(0.0, w / w0)).collect();
         let h: Vec<Complex64> = data.response().iter().map(|&v| v / h0).collect();
         let sqrt_w: Vec<f64> = data.weights().iter().map(|w| w.sqrt()).collect();
-        let powers = s
+        let powers: Vec<Vec<Complex64>> = s
             .iter()
             .map(|&sl| {
                 let mut v = Vec::with_capacity(max_degree + 1);
@@ -391,7 +393,10 @@ impl Ctx {
             })
             .collect();
         let norm = h.iter().zip(&sqrt_w).map(|(h, sw)| sw * sw * h.norm_sqr()).sum::<f64>();
-        Ctx { w0, h0, s, h, sqrt_w, powers, norm: if norm > 0.0 { norm } else { 1.0 } }
+        let by_degree: Vec<Vec<Complex64>> =
+            (0..=max_degree).map(|k| powers.iter().map(|p| p[k]).collect()).collect();
+        let norm = if norm > 0.0 { norm } else { 1.0 };
+        Ctx { w0, h0, s, h, sqrt_w, powers, by_degree, norm }
     }
 
     fn len(&self) -> usize {
@@ -493,20 +498,19 @@ impl Ctx {
         let beta = scale.sqrt() / len as f64;
         // Column by column (the matrix is column-major), every entry written once.
         let mut data = Vec::with_capacity(rows * cols);
-        for k in 0..=n {
+        for column in &self.by_degree[..=n] {
             // Σₗ s̃ₗᵏ/Q₋₁(s̃ₗ), the column's entry in the relaxation row.
             let mut mean = 0.0;
-            for l in 0..len {
-                let pw = self.powers[l][k];
-                mean += (pw * inv_q[l]).re;
-                let v = hl[l] * pw;
+            for ((pw, iq), h) in column.iter().zip(&inv_q).zip(&hl) {
+                mean += (pw * iq).re;
+                let v = h * pw;
                 data.extend([v.re, v.im]);
             }
             data.push(beta * mean / len as f64);
         }
-        for k in 0..np {
-            for l in 0..len {
-                let v = -self.powers[l][k + z] * inv[l];
+        for column in &self.by_degree[z..z + np] {
+            for (pw, i) in column.iter().zip(&inv) {
+                let v = -pw * i;
                 data.extend([v.re, v.im]);
             }
             data.push(0.0);
@@ -549,9 +553,9 @@ impl Ctx {
             self.sqrt_w.iter().zip(qv).map(|(&w, q)| Complex64::new(w, 0.0) / q).collect();
         // Column by column (the matrix is column-major), every entry written once.
         let mut data = Vec::with_capacity(rows * np);
-        for k in 0..np {
-            for (pw, iq) in self.powers.iter().zip(&inv_q) {
-                let v = pw[k + z] * iq;
+        for column in &self.by_degree[z..z + np] {
+            for (pw, iq) in column.iter().zip(&inv_q) {
+                let v = pw * iq;
                 data.extend([v.re, v.im]);
             }
         }

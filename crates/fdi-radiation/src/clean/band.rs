@@ -74,21 +74,25 @@ impl Curve<'_> {
         let (first, last) = (run[0], *run.last()?);
         // Three kept samples on each side of the run (so that the neighbours' own stencils do
         // not lean on an end sample), of which the two nearest are the neighbourhood.
-        let mut below: Vec<usize> = (0..first).rev().filter(|&m| !excluded[m]).take(3).collect();
-        let mut above: Vec<usize> = (last + 1..n).filter(|&m| !excluded[m]).take(3).collect();
-        if below.len() < 3 || above.len() < 3 {
-            return None;
-        }
-        below.truncate(2);
-        above.truncate(2);
+        // (No allocation: this runs for every candidate run of the search.)
+        let nearest = |range: &mut dyn Iterator<Item = usize>| {
+            let (mut found, mut len) = ([0usize; 3], 0);
+            for m in range.filter(|&m| !excluded[m]).take(3) {
+                found[len] = m;
+                len += 1;
+            }
+            (len == 3).then_some([found[0], found[1]])
+        };
+        let below = nearest(&mut (0..first).rev())?;
+        let above = nearest(&mut (last + 1..n))?;
         let dev = |excluded: &[bool], m: usize| {
             predict(omega, self.values, excluded, m).map(|p| (p, (self.values[m] - p).abs()))
         };
         // Neighbours that are not end samples (their cubics would be extrapolations).
-        let neighbours: Vec<usize> =
-            below.iter().chain(&above).copied().filter(|&m| m != 0 && m != n - 1).collect();
+        let interior = |&m: &usize| m != 0 && m != n - 1;
+        let neighbours = below.into_iter().chain(above).filter(interior);
         let worst = |excluded: &[bool]| {
-            neighbours.iter().filter_map(|&m| dev(excluded, m).map(|d| d.1)).fold(0.0, f64::max)
+            neighbours.clone().filter_map(|m| dev(excluded, m).map(|d| d.1)).fold(0.0, f64::max)
         };
         // The edges first: a run whose edges do not depart by the threshold passes at no
         // contrast, and most runs of a search end here, before the neighbours are examined.
