@@ -452,22 +452,27 @@ pub(crate) fn cubic_at(x: &[f64], y: &[f64], nodes: [usize; 4], x0: f64) -> f64 
     sum
 }
 
+/// The first `N` indices of `range` that are not `excluded`, and how many there are (no
+/// allocation: the cleaning searches ask for every candidate stencil).
+pub(crate) fn nearest_kept<const N: usize>(
+    excluded: &[bool],
+    range: impl Iterator<Item = usize>,
+) -> ([usize; N], usize) {
+    let (mut found, mut len) = ([0usize; N], 0);
+    for m in range.filter(|&m| !excluded[m]).take(N) {
+        found[len] = m;
+        len += 1;
+    }
+    (found, len)
+}
+
 /// The cubic prediction of sample `j` from its four nearest samples that are not `excluded`:
 /// two on each side, or more on one side near the ends (extrapolating at the first and last
 /// sample); `None` when there are fewer than four.
 pub(crate) fn predict(omega: &[f64], values: &[f64], excluded: &[bool], j: usize) -> Option<f64> {
-    // The nearest four kept samples on each side (no allocation: this runs for every
-    // candidate stencil of the cleaning searches).
-    let nearest = |range: &mut dyn Iterator<Item = usize>| {
-        let (mut found, mut len) = ([0usize; 4], 0);
-        for m in range.filter(|&m| !excluded[m]).take(4) {
-            found[len] = m;
-            len += 1;
-        }
-        (found, len)
-    };
-    let (below, nb) = nearest(&mut (0..j).rev());
-    let (above, na) = nearest(&mut (j + 1..values.len()));
+    // The nearest four kept samples on each side.
+    let (below, nb) = nearest_kept::<4>(excluded, (0..j).rev());
+    let (above, na) = nearest_kept::<4>(excluded, j + 1..values.len());
     let (below, above) = (&below[..nb], &above[..na]);
     let n_below = below.len().min(2).max(4usize.saturating_sub(above.len()));
     let n_above = 4usize.checked_sub(n_below)?;

@@ -335,12 +335,15 @@ pub fn identify_matrix_with_progress(
     // Couplings whose data repeat an earlier coupling's (symmetric bodies) are identified once.
     let shared = shared_jobs(data, &jobs);
     let unique: Vec<usize> = (0..jobs.len()).filter(|&j| shared[j].is_none()).collect();
-    let repeats = |j: usize| shared.iter().filter(|s| s.is_some_and(|(r, _)| r == j)).count();
+    let mut repeats = vec![0usize; jobs.len()];
+    for &(r, _) in shared.iter().flatten() {
+        repeats[r] += 1;
+    }
     let run = |&j: &usize| {
         let (i, k, ov) = jobs[j];
         let result = identify_coupling(data, options, i, k, ov);
         // Once per coupling, the repeats of this one included.
-        for _ in 0..1 + repeats(j) {
+        for _ in 0..1 + repeats[j] {
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
         }
         result
@@ -378,6 +381,9 @@ pub fn identify_matrix_with_progress(
 /// coupling for identification: symmetric bodies repeat couplings (sway as surge, roll as
 /// pitch, the pairs `i-k`, `k-i` of a reciprocal solver) to the last few bits of the solver.
 pub const SHARE_TOLERANCE: f64 = 1e-12;
+
+/// At most this many distinct couplings per signature are compared against (see [`shared_jobs`]).
+const MAX_REPRESENTATIVES: usize = 8;
 
 /// For each job, the earlier job whose coupling it repeats and the sign between them
 /// (`+1` or `−1`; `−1` only between off-diagonal couplings), or `None`.
@@ -448,7 +454,10 @@ fn shared_jobs(
         });
         match found {
             Some(&(r, rsign)) => shared[j] = Some((r, sign * rsign)),
-            None => bucket.push((j, sign)),
+            // Bounded work for data crafted to collide: past this many representatives of one
+            // signature, further couplings are simply fitted on their own.
+            None if bucket.len() < MAX_REPRESENTATIVES => bucket.push((j, sign)),
+            None => {}
         }
     }
     shared

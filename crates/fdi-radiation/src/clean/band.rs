@@ -1,7 +1,7 @@
 //! Irregular-frequency bands: runs of 2 to [`BAND_MAX_LEN`] neighbouring samples that depart
 //! together from the curve through the samples on both sides (see [`bands`]).
 
-use super::{Quantity, WILD_MEDIAN_FACTOR, WILD_SMOOTHING, predict};
+use super::{Quantity, WILD_MEDIAN_FACTOR, WILD_SMOOTHING, nearest_kept, predict};
 
 /// The longest run tested, in samples. Irregular-frequency bands of BEM codes (Capytaine without
 /// a lid, WAMIT without irregular-frequency removal) span 1 to 3 samples on the usual grids of
@@ -74,13 +74,8 @@ impl Curve<'_> {
         let (first, last) = (run[0], *run.last()?);
         // Three kept samples on each side of the run (so that the neighbours' own stencils do
         // not lean on an end sample), of which the two nearest are the neighbourhood.
-        // (No allocation: this runs for every candidate run of the search.)
         let nearest = |range: &mut dyn Iterator<Item = usize>| {
-            let (mut found, mut len) = ([0usize; 3], 0);
-            for m in range.filter(|&m| !excluded[m]).take(3) {
-                found[len] = m;
-                len += 1;
-            }
+            let (found, len) = nearest_kept::<3>(excluded, range);
             (len == 3).then_some([found[0], found[1]])
         };
         let below = nearest(&mut (0..first).rev())?;
