@@ -394,6 +394,16 @@ const MAX_REPRESENTATIVES: usize = 8;
 /// largest magnitudes up to that sign. Candidates are found by hashing a coarse signature, so
 /// the cost is linear in the number of couplings; a pair whose signature rounds apart is
 /// simply not shared.
+/// The eigenvalues of the `m × m` Hermitian matrix `h` (row-major), ascending, each once;
+/// `None` when the eigensolver fails.
+pub(crate) fn hermitian_eigenvalues(h: &[Complex64], m: usize) -> Option<Vec<f64>> {
+    let mut ev = Mat::<Complex64>::from_fn(m, m, |r, s| h[r * m + s])
+        .self_adjoint_eigenvalues(Side::Lower)
+        .ok()?;
+    ev.sort_by(f64::total_cmp);
+    Some(ev)
+}
+
 fn shared_jobs(
     data: &MatrixData,
     jobs: &[(usize, usize, Option<&CouplingOverride>)],
@@ -625,20 +635,11 @@ impl MatrixModel {
         let mut min_eigenvalue = Vec::with_capacity(omega.len());
         for &w in omega {
             let k = self.kernel_matrix(w);
-            let herm = |r: usize, s: usize| 0.5 * (k[r * n + s] + k[s * n + r].conj());
-            let emb = Mat::<f64>::from_fn(2 * n, 2 * n, |r, s| {
-                let (ri, si) = (r % n, s % n);
-                let h = herm(ri, si);
-                match (r < n, s < n) {
-                    (true, true) | (false, false) => h.re,
-                    (true, false) => -h.im,
-                    (false, true) => h.im,
-                }
-            });
+            let herm: Vec<Complex64> =
+                (0..n * n).map(|rs| 0.5 * (k[rs] + k[(rs % n) * n + rs / n].conj())).collect();
             // faer's only failure is `EvdError::NoConvergence`.
-            let ev = emb
-                .self_adjoint_eigenvalues(Side::Lower)
-                .map_err(|_| RadiationError::Eigensolver { omega: w })?;
+            let ev =
+                hermitian_eigenvalues(&herm, n).ok_or(RadiationError::Eigensolver { omega: w })?;
             min_eigenvalue.push(ev.iter().copied().fold(f64::INFINITY, f64::min));
         }
         let (idx, min) = min_eigenvalue

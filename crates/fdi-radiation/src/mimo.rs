@@ -39,7 +39,7 @@
 use faer::{Mat, Side};
 use fdi_fit::{Complex64, Polynomial};
 
-use crate::matrix::{MatrixData, MatrixModel};
+use crate::matrix::{MatrixData, MatrixModel, hermitian_eigenvalues};
 use crate::model::{r_squared, reconstruct_kernel};
 use crate::passivity::check_passivity;
 use crate::statespace::StateSpace;
@@ -241,18 +241,25 @@ fn hermitian_part(k: &[Complex64], m: usize) -> Vec<Complex64> {
     (0..m * m).map(|rs| 0.5 * (k[rs] + k[(rs % m) * m + rs / m].conj())).collect()
 }
 
-/// Eigenvalues (ascending) and eigenvectors of an `m × m` Hermitian matrix (row-major), through
-/// the real symmetric embedding `[[X, −Y], [Y, X]]`: each eigenvalue appears twice there, and
-/// every other one (with its vector `x + jy`) is kept.
-fn hermitian_eigen(h: &[Complex64], m: usize) -> Option<Vec<(f64, Vec<Complex64>)>> {
-    let emb = Mat::<f64>::from_fn(2 * m, 2 * m, |r, s| {
+/// The real symmetric embedding `[[X, −Y], [Y, X]]` of the `m × m` Hermitian matrix
+/// `h = X + jY` (row-major): each eigenvalue of `h` appears twice in it, and an eigenvector
+/// `[x; y]` of it gives `x + jy`.
+fn hermitian_embedding(h: &[Complex64], m: usize) -> Mat<f64> {
+    Mat::<f64>::from_fn(2 * m, 2 * m, |r, s| {
         let v = h[(r % m) * m + s % m];
         match (r < m, s < m) {
             (true, true) | (false, false) => v.re,
             (true, false) => -v.im,
             (false, true) => v.im,
         }
-    });
+    })
+}
+
+/// Eigenvalues (ascending) and eigenvectors of an `m × m` Hermitian matrix (row-major), through
+/// its real symmetric embedding ([`hermitian_embedding`]): each eigenvalue appears twice there,
+/// and every other one (with its vector `x + jy`) is kept.
+fn hermitian_eigen(h: &[Complex64], m: usize) -> Option<Vec<(f64, Vec<Complex64>)>> {
+    let emb = hermitian_embedding(h, m);
     let e = emb.self_adjoint_eigen(Side::Lower).ok()?;
     let (u, s) = (e.U(), e.S());
     let mut out: Vec<(f64, Vec<Complex64>)> = Vec::with_capacity(m);
@@ -323,8 +330,8 @@ impl Group<'_> {
     }
 
     fn min_eigenvalue(&self, omega: f64) -> f64 {
-        hermitian_eigen(&self.hermitian(omega), self.m())
-            .and_then(|e| e.first().map(|x| x.0))
+        hermitian_eigenvalues(&self.hermitian(omega), self.m())
+            .and_then(|e| e.first().copied())
             .unwrap_or(f64::NAN)
     }
 
@@ -646,7 +653,7 @@ pub fn data_level(
                 k[i * m + j] = Complex64::new(b, w * a) * g.inv_sqrt[i] * g.inv_sqrt[j];
             }
             let Some(v) =
-                hermitian_eigen(&hermitian_part(&k, m), m).and_then(|e| e.first().map(|x| x.0))
+                hermitian_eigenvalues(&hermitian_part(&k, m), m).and_then(|e| e.first().copied())
             else {
                 continue;
             };

@@ -46,7 +46,6 @@
 //! Sans-IO and deterministic. The limits of an eigenvalue and of its conjugate are equal
 //! (the methods have real coefficients), so each pair is evaluated once.
 
-use faer::Mat;
 use fdi_fit::Complex64;
 
 /// Largest stable steps (s) of three explicit integrators on a linear system, and the pole
@@ -91,6 +90,11 @@ pub enum StepLimitsError {
 const GROWTH_TOL: f64 = 1e-12;
 /// Relative width of the final bisection bracket.
 const REL_WIDTH: f64 = 1e-13;
+/// `|R(z)| ≥ |z|⁴/24 − |z|³/6 − |z|²/2 − |z| − 1 > 1` for `|z| ≥ 8`: RK4 is unstable beyond.
+const RK4_BOUND: f64 = 8.0;
+/// The four roots of the ABM4 polynomial multiply to modulus `81|z|²/576`, so one has
+/// `|ζ| > 1` once `|z| > 8/3`: ABM4 is unstable beyond 3.
+const ABM4_BOUND: f64 = 3.0;
 
 impl StepLimits {
     /// The limits for the eigenvalues `poles` (rad/s) of a state matrix.
@@ -122,13 +126,22 @@ impl StepLimits {
             abm4: f64::INFINITY,
             limiting_pole: first,
         };
+        // Fastest first: a pole's RK4 and ABM4 limits are below 8/|λ| and 3/|λ|, so once
+        // those bounds exceed the smallest limit found, the pole cannot set it.
+        distinct.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         for &p in &distinct {
             out.forward_euler = out.forward_euler.min(forward_euler_limit(p));
+            let modulus = p.norm();
+            if RK4_BOUND / modulus >= out.rk4 && ABM4_BOUND / modulus >= out.abm4 {
+                continue;
+            }
             out.rk4 = out.rk4.min(rk4_limit(p));
-            let h = abm4_limit(p);
-            if h < out.abm4 {
-                out.abm4 = h;
-                out.limiting_pole = p;
+            if ABM4_BOUND / modulus < out.abm4 {
+                let h = abm4_limit(p);
+                if h < out.abm4 {
+                    out.abm4 = h;
+                    out.limiting_pole = p;
+                }
             }
         }
         Ok(out)
@@ -148,16 +161,14 @@ pub fn forward_euler_limit(lambda: Complex64) -> f64 {
 /// Largest `h` with `|R(h′λ)| ≤ 1` for all `0 < h′ ≤ h`, `R` the RK4 amplification factor
 /// (infinite for `λ = 0`).
 pub fn rk4_limit(lambda: Complex64) -> f64 {
-    // |R(z)| ≥ |z|⁴/24 − |z|³/6 − |z|²/2 − |z| − 1 > 1 for |z| ≥ 8.
-    first_exit(lambda, 8.0, 0.01, rk4_growth)
+    first_exit(lambda, RK4_BOUND, 0.01, |z| rk4_growth(z) > 1.0 + GROWTH_TOL)
 }
 
 /// Largest `h` such that the AB4–AM4 PECE scheme (HydroDyn's ABM4) is stable for `h′λ`,
 /// `0 < h′ ≤ h`: every root of its characteristic polynomial in the closed unit disc
 /// (infinite for `λ = 0`).
 pub fn abm4_limit(lambda: Complex64) -> f64 {
-    // The product of the four roots has modulus 81|z|²/576, so some |ζ| > 1 once |z| > 8/3.
-    first_exit(lambda, 3.0, 0.02, abm4_growth)
+    first_exit(lambda, ABM4_BOUND, 0.02, abm4_unstable)
 }
 
 /// `|R(z)|` of RK4.
@@ -174,11 +185,43 @@ fn abm4_coefficients(z: Complex64) -> [Complex64; 4] {
     [a2 * 81.0, -(a + a2 * 333.0), a * 5.0 + a2 * 531.0, -(1.0 + a * 28.0 + a2 * 495.0)]
 }
 
+/// Whether a root of the ABM4 characteristic polynomial at `z` lies outside the disc of radius
+/// `1 + GROWTH_TOL`: the Schur–Cohn test of `p(ρζ)`, `ρ = 1 + GROWTH_TOL`. Each step maps
+/// `q` to `(conj(q_top) q(ζ) − q₀ q*(ζ)) / ζ`, of one degree less and with as many roots in
+/// the open unit disc as `q` when `|q_top| > |q₀|`, where `q*` is `q` with its coefficients
+/// reversed and conjugated; all roots are inside exactly when that holds at every step.
+fn abm4_unstable(z: Complex64) -> bool {
+    let c = abm4_coefficients(z);
+    let rho = 1.0 + GROWTH_TOL;
+    // q(ζ) = p(ρζ)/ρ⁴, coefficients from ζ⁰ up.
+    let mut q = [
+        c[0] / rho.powi(4),
+        c[1] / rho.powi(3),
+        c[2] / rho.powi(2),
+        c[3] / rho,
+        Complex64::new(1.0, 0.0),
+    ];
+    for degree in (1..=4).rev() {
+        let (top, low) = (q[degree], q[0]);
+        if top.norm_sqr() <= low.norm_sqr() {
+            return true;
+        }
+        let mut next = [Complex64::new(0.0, 0.0); 5];
+        for (j, slot) in next.iter_mut().enumerate().take(degree) {
+            // Coefficient of ζ^(j+1) in conj(top) q − low q*, q*_m = conj(q_{degree−m}).
+            *slot = top.conj() * q[j + 1] - low * q[degree - j - 1].conj();
+        }
+        q = next;
+    }
+    false
+}
+
 /// The largest root modulus of the ABM4 characteristic polynomial at `z`.
+#[cfg(test)]
 fn abm4_growth(z: Complex64) -> f64 {
     let c = abm4_coefficients(z);
     // Companion matrix: ones on the subdiagonal, −cⱼ in the last column.
-    let comp = Mat::<Complex64>::from_fn(4, 4, |i, j| {
+    let comp = faer::Mat::<Complex64>::from_fn(4, 4, |i, j| {
         if j == 3 {
             -c[i]
         } else if i == j + 1 {
@@ -195,6 +238,7 @@ fn abm4_growth(z: Complex64) -> f64 {
 
 /// Two Newton steps on the monic quartic with coefficients `c`, kept only while they reduce
 /// the residual.
+#[cfg(test)]
 fn polish(c: &[Complex64; 4], mut root: Complex64) -> Complex64 {
     let eval = |x: Complex64| {
         let p = (((x + c[3]) * x + c[2]) * x + c[1]) * x + c[0];
@@ -216,15 +260,15 @@ fn polish(c: &[Complex64; 4], mut root: Complex64) -> Complex64 {
     root
 }
 
-/// The first `h` at which `growth(hλ)` exceeds `1 + GROWTH_TOL`: scan `r = h|λ|` in steps
-/// `dr` up to `r_max`, then bisect the bracket.
-fn first_exit(lambda: Complex64, r_max: f64, dr: f64, growth: impl Fn(Complex64) -> f64) -> f64 {
+/// The first `h` at which `unstable(hλ)`: scan `r = h|λ|` in steps `dr` up to `r_max`, then
+/// bisect the bracket.
+fn first_exit(lambda: Complex64, r_max: f64, dr: f64, unstable: impl Fn(Complex64) -> bool) -> f64 {
     let modulus = lambda.norm();
     if modulus == 0.0 {
         return f64::INFINITY;
     }
     let dir = lambda / modulus;
-    let unstable = |r: f64| growth(dir * r) > 1.0 + GROWTH_TOL;
+    let unstable = |r: f64| unstable(dir * r);
     let steps = (r_max / dr).ceil() as usize;
     let mut lo = 0.0;
     let mut hi = r_max;

@@ -204,3 +204,22 @@ fn limits_of_an_assembled_system_are_those_of_its_poles() {
     assert!((got.limiting_pole - c(real, 0.0)).norm() < 1e-12);
     assert!(rel(got.abm4, 1.284816263108442 / 8.0) < 1e-10);
 }
+
+#[test]
+fn the_schur_cohn_test_agrees_with_the_roots() {
+    // Random points of the left half-plane out to |z| = 3, away from the boundary: the
+    // polynomial test says unstable exactly where the largest root is outside the unit disc.
+    let mut rng = Rng::new(29);
+    let mut checked = 0;
+    for _ in 0..4000 {
+        let z = c(rng.range(-3.0, 0.0), rng.range(0.0, 3.0));
+        let g = abm4_growth(z);
+        if (g - 1.0).abs() < 1e-6 {
+            continue;
+        }
+        assert_eq!(abm4_unstable(z), g > 1.0, "{z} {g}");
+        checked += 1;
+    }
+    assert!(checked > 3900);
+    assert!(!abm4_unstable(c(-0.1, 0.0)) && abm4_unstable(c(-2.0, 0.0)));
+}

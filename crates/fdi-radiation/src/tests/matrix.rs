@@ -299,3 +299,18 @@ fn couplings_that_repeat_another_share_its_model_with_the_sign() {
         far.model(1, 0).unwrap().kernel.num.scale(-1.0)
     );
 }
+
+#[test]
+fn hermitian_eigenvalues_are_those_of_the_complex_matrix() {
+    use crate::Complex64;
+    // [[2, j], [−j, 2]] has eigenvalues 1 and 3; a real diagonal entry stays as it is.
+    let j = Complex64::new(0.0, 1.0);
+    let two = Complex64::new(2.0, 0.0);
+    let zero = Complex64::new(0.0, 0.0);
+    let h = [two, j, zero, -j, two, zero, zero, zero, Complex64::new(-0.5, 0.0)];
+    let ev = crate::matrix::hermitian_eigenvalues(&h, 3).unwrap();
+    assert_eq!(ev.len(), 3);
+    for (got, want) in ev.iter().zip([-0.5, 1.0, 3.0]) {
+        assert!((got - want).abs() < 1e-14, "{ev:?}");
+    }
+}
