@@ -35,7 +35,7 @@ use crate::admissible::{self, Band};
 use crate::model::{
     Admissibility, OrderScanEntry, OrderSelection, RefinementReport, r_squared, reconstruct_kernel,
 };
-use crate::options::{NaStructure, PassivityMode, Weighting};
+use crate::options::{NaStructure, OrderRule, PassivityMode, Weighting};
 use crate::passivity::{self, check_passivity};
 use crate::structured::{Problem, total_sum_of_squares};
 use crate::{
@@ -123,6 +123,35 @@ const STALL_ORDERS: usize = 6;
 /// A new order counts as a gain when it removes at least this fraction of the remaining
 /// misfit `1 − min(R²_A, R²_B)` of the best order so far.
 const STALL_GAIN: f64 = 0.05;
+
+/// The out-of-reach rule looks at the best misfit's decrease over this many orders.
+const REACH_WINDOW: usize = 3;
+
+/// The out-of-reach rule applies from this order on (below it one more resonance captured can
+/// still change the misfit by orders of magnitude).
+const REACH_FROM: usize = 6;
+
+/// The out-of-reach rule stops when the misfit extrapolated to the largest order is still this
+/// many times the misfit the threshold allows.
+const REACH_MARGIN: f64 = 4.0;
+
+/// Whether the threshold is out of reach: `best[j]` is the best misfit of the rule up to the
+/// `j`-th order tried (`first + j`); when the misfit, decreasing at its geometric rate over the
+/// last [`REACH_WINDOW`] orders, would still be [`REACH_MARGIN`] times `allowed` at order `last`,
+/// no order up to `last` is expected to meet the rule.
+fn out_of_reach(best: &[f64], first: usize, last: usize, allowed: f64) -> bool {
+    let j = best.len().saturating_sub(1);
+    let n = first + j;
+    if j < REACH_WINDOW || n < REACH_FROM || n >= last {
+        return false;
+    }
+    let (now, then) = (best[j], best[j - REACH_WINDOW]);
+    if !(now > allowed && then > 0.0) {
+        return false;
+    }
+    let rate = (now / then).min(1.0).powf(1.0 / REACH_WINDOW as f64);
+    now * rate.powi((last - n) as i32) > REACH_MARGIN * allowed
+}
 
 /// An SK start carried through the structured step.
 struct Finished {
@@ -560,11 +589,17 @@ fn run(
     // The best min(R²_A, R²_B) so far and the order that reached it, for the stall rule.
     let mut best_key = f64::NEG_INFINITY;
     let mut best_at = 0;
+    // The best misfit of the order rule so far, per order tried, for the out-of-reach rule.
+    let mut best_misfit: Vec<f64> = Vec::new();
+    let (first, last) = (*orders.start(), *orders.end());
     for n in orders {
         if !fixed && !cands.is_empty() {
-            // Bounded cost: stop when more parameters have stopped paying, or when the data
-            // cannot support them (fewer than 4/3 real equations per parameter).
-            let stalled = !options.scan_to_max && n >= best_at + STALL_ORDERS;
+            // Bounded cost: stop when more parameters have stopped paying, when the threshold is
+            // out of reach, or when the data cannot support them (fewer than 4/3 real equations
+            // per parameter).
+            let stalled = !options.scan_to_max
+                && (n >= best_at + STALL_ORDERS
+                    || out_of_reach(&best_misfit, first, last, 1.0 - options.r2_threshold));
             if stalled || 2 * ctx.n_params(n) > 3 * data.n_freqs() {
                 break;
             }
@@ -582,6 +617,12 @@ fn run(
         if cands.is_empty() || key > best_key + STALL_GAIN * (1.0 - best_key).max(0.0) {
             (best_key, best_at) = (key, n);
         }
+        let rule_misfit = 1.0
+            - match options.order_rule {
+                OrderRule::Both => cand.r2_a.min(cand.r2_b),
+                OrderRule::Either => cand.r2_a.max(cand.r2_b),
+            };
+        best_misfit.push(best_misfit.last().map_or(rule_misfit, |&b: &f64| b.min(rule_misfit)));
         let meets = options.order_rule.accepts(cand.r2_a, cand.r2_b, options.r2_threshold);
         let passive = cand.passivity.as_ref().is_some_and(|p| p.passive);
         cands.push(cand);
@@ -683,4 +724,25 @@ fn run(
         omega_range: (omega[0], omega[omega.len() - 1]),
         n_freqs: data.n_freqs(),
     })
+}
+
+#[cfg(test)]
+mod reach_tests {
+    use super::out_of_reach;
+
+    #[test]
+    fn a_plateau_far_from_the_threshold_is_out_of_reach() {
+        // Orders 2..=7: the misfit creeps from 0.5 to 0.3; at that rate order 20 still has
+        // about 0.03, far above the 0.01 that R² = 0.99 allows.
+        let best = [0.9, 0.5, 0.45, 0.4, 0.35, 0.3];
+        assert!(out_of_reach(&best, 2, 20, 0.01));
+        // One order earlier (order 6) it is too soon to say.
+        assert!(!out_of_reach(&best[..4], 2, 20, 0.01));
+        // A misfit that halves every order reaches the threshold well before order 20.
+        let fast = [0.9, 0.5, 0.25, 0.12, 0.06, 0.03];
+        assert!(!out_of_reach(&fast, 2, 20, 0.01));
+        // No order left to try, or the threshold met: not this rule's business.
+        assert!(!out_of_reach(&best, 2, 7, 0.01));
+        assert!(!out_of_reach(&[0.9, 0.5, 0.2, 0.1, 0.05, 0.005], 2, 20, 0.01));
+    }
 }
