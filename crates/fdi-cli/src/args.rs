@@ -7,6 +7,7 @@ mod choice;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use fdi_io::convention::AxesRequest;
 use fdi_radiation::pipeline::AInf;
 use fdi_radiation::{Method, OrderRule, PassivityMode};
 
@@ -109,26 +110,37 @@ pub(crate) struct FitArgs {
     /// no less passive; written to the model file and the `.ss`.
     #[arg(long)]
     pub(crate) compact: bool,
+    /// Axes of the data fitted and of the outputs: the data are converted before the fit, so
+    /// A, B, A∞ and the models are in these axes. Each output's axes: the model file, the
+    /// report, the table and the `.ss` are in these axes (recorded there); `--mss` is always in
+    /// MSS's z-down axes; `--wamit` and `--bemio` write HydroDyn's and WEC-Sim's z-up axes and
+    /// are refused with `z-down` [default: input]
+    #[arg(long, value_parser = choice::parser::<AxesRequest>())]
+    pub(crate) axes: Option<AxesRequest>,
     /// TOML file with the same options, and per-coupling ones (command-line flags win).
     #[arg(long, value_name = "FILE")]
     pub(crate) config: Option<PathBuf>,
     /// Model file to write: `.json`, or `.msgpack`/`.mpk` for MessagePack (another extension is
-    /// refused); `-` for stdout (the table then goes to stderr).
+    /// refused), in the axes of `--axes` (its `axes` field); `-` for stdout (the table then goes
+    /// to stderr).
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub(crate) output: Option<PathBuf>,
-    /// Self-contained HTML report to write; `-` for stdout.
+    /// Self-contained HTML report to write, in the axes of `--axes`; `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) report: Option<PathBuf>,
-    /// OpenFAST HydroDyn state-space file to write; `-` for stdout.
+    /// OpenFAST HydroDyn state-space file to write, in the axes of `--axes` (named on line 1;
+    /// HydroDyn's are z-up); `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) hydrodyn: Option<PathBuf>,
     /// MSS `vesselABC` structure to write (`.mat`, MSS's z-down axes); `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) mss: Option<PathBuf>,
-    /// WAMIT `.1` with the A∞ used, for HydroDyn (ρ of the data, ULEN = 1); `-` for stdout.
+    /// WAMIT `.1` with the A∞ used, for HydroDyn (ρ of the data, ULEN = 1; WAMIT's z-up axes,
+    /// refused for z-down data); `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) wamit: Option<PathBuf>,
-    /// WEC-Sim BEMIO HDF5 file (`.h5`, what `readBEMIOH5` reads) to write; `-` for stdout.
+    /// WEC-Sim BEMIO HDF5 file (`.h5`, what `readBEMIOH5` reads) to write (WEC-Sim's z-up
+    /// axes, refused for z-down data); `-` for stdout.
     #[arg(long, value_name = "FILE")]
     pub(crate) bemio: Option<PathBuf>,
     /// Print the model document as JSON on stdout instead of the table.
@@ -163,6 +175,10 @@ pub(crate) struct ConvertArgs {
     /// Output JSON file (tool-neutral database, docs/hydro-db-json.md); `-` for stdout.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub(crate) output: PathBuf,
+    /// Axes of the data written (the conversion is recorded in `source.metadata`) [default:
+    /// input]
+    #[arg(long, value_parser = choice::parser::<AxesRequest>())]
+    pub(crate) axes: Option<AxesRequest>,
 }
 
 /// Arguments of `fdi demo`.

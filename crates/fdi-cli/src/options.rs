@@ -63,6 +63,7 @@ pub(crate) fn fit(args: &FitArgs) -> anyhow::Result<FitSettings> {
     set(&mut config.wmin, args.wmin);
     set(&mut config.wmax, args.wmax);
     set(&mut config.passivity, args.passivity);
+    set(&mut config.axes, args.axes);
     if args.no_clean {
         config.auto_clean = Some(false);
     }

@@ -18,6 +18,7 @@ use fdi_radiation::pipeline::{AInf, CouplingRequest, DropRequest, OrderRequest, 
 use fdi_radiation::{Method, OrderRule, PassivityMode};
 use serde::{Deserialize, Serialize};
 
+use crate::convention::AxesRequest;
 use crate::database::Format;
 use crate::error::ReadError;
 use crate::read::ReadOptions;
@@ -71,6 +72,10 @@ pub struct FitConfig {
     pub passivity: Option<PassivityMode>,
     /// Offer a compact realisation of the whole matrix (balanced truncation; default false).
     pub compact: Option<bool>,
+    /// The axes the data are converted to before the fit, `input`, `z-down` or `z-up` (default
+    /// `input`: the producing code's, unconverted).
+    #[serde(default, with = "choice")]
+    pub axes: Option<AxesRequest>,
     /// Fixed orders, `"3-3" = 4`.
     #[serde(default)]
     pub orders: BTreeMap<String, usize>,
@@ -390,7 +395,7 @@ impl FitConfig {
     /// This configuration with every default filled in, as the model file records it: the
     /// defaults are those of [`Plan::default`] (A∞ mode, method, order limit and rule, R²
     /// threshold, passivity mode, compact), [`ReadOptions::default`] (ρ),
-    /// [`COUPLINGS_DEFAULT`] and [`AUTO_CLEAN_DEFAULT`], the ones [`FitConfig::to_plan`] applies,
+    /// [`COUPLINGS_DEFAULT`], [`AUTO_CLEAN_DEFAULT`] and [`AxesRequest::default`], the ones [`FitConfig::to_plan`] applies,
     /// so both configurations give the same plan. Options without a default stay `None`:
     /// `format` (detected from the file), `ulen` and `speed` (the file's own), `wmin` and `wmax`
     /// (the data's band), and the per-coupling settings (the global ones).
@@ -407,6 +412,7 @@ impl FitConfig {
         c.auto_clean.get_or_insert(AUTO_CLEAN_DEFAULT);
         c.passivity.get_or_insert(plan.passivity);
         c.compact.get_or_insert(plan.compact);
+        c.axes.get_or_insert(AxesRequest::default());
         c
     }
 
@@ -529,6 +535,7 @@ choice!(AInf, [AInf::Auto, AInf::Given, AInf::Estimate]);
 choice!(OrderRule, OrderRule::ALL);
 choice!(Method, Method::ALL);
 choice!(PassivityMode, PassivityMode::USER_FACING);
+choice!(AxesRequest, AxesRequest::ALL);
 
 /// Serde of an optional [`Choice`] as its word.
 mod choice {
@@ -549,7 +556,10 @@ mod choice {
     pub(super) fn deserialize<'de, D: Deserializer<'de>, T: Choice>(
         deserializer: D,
     ) -> Result<Option<T>, D::Error> {
-        let word = String::deserialize(deserializer)?;
+        // `null` (a model file's option without a value) is `None`, as for the other keys.
+        let Some(word) = Option::<String>::deserialize(deserializer)? else {
+            return Ok(None);
+        };
         T::from_word(&word).map(Some).ok_or_else(|| {
             // serde's own wording for an unknown enum variant.
             let names: Vec<String> = T::ALL.iter().map(|v| format!("`{}`", v.word())).collect();

@@ -11,6 +11,9 @@
 //! - [`move_reference_point`]: re-expresses the matrices of one body about another point.
 //! - [`axes`] and [`signs_to_z_down`]: which axes a database is in (its code's, followed through
 //!   the conversions recorded), for writers that must convert (the MSS `.mat`).
+//! - [`convert_axes`]: from whatever axes a database is in to the ones asked
+//!   ([`AxesRequest`], `fdi fit --axes`), composing the conversions above (VERES to z-up is
+//!   [`veres_to_fossen`] then [`z_up_to_z_down`], [`VERES_TO_Z_UP`]).
 //!
 //! A sign change `t` multiplies coupling `(i, k)` by `t_i t_k` (a change of the sign of DOF `i`
 //! flips the force `i` and the motion `i`); it is its own inverse. It applies to the six
@@ -26,6 +29,13 @@ pub const Z_UP_TO_Z_DOWN: [f64; 6] = [1.0, -1.0, -1.0, 1.0, -1.0, -1.0];
 /// Sign pattern from VERES axes to Fossen axes (MSS `read_veres_ABC.m`): a rotation of π about
 /// y, since VERES has x towards the stern and z up.
 pub const VERES_TO_FOSSEN: [f64; 6] = [-1.0, 1.0, -1.0, -1.0, 1.0, -1.0];
+
+/// Sign pattern from VERES axes to z-up axes (x forward, y port, z up): a rotation of π about
+/// z, which reverses x and y and keeps z (translations and rotations alike, a proper rotation
+/// turning angular velocities as vectors). It is the composition of [`VERES_TO_FOSSEN`] (π about
+/// y) and [`Z_UP_TO_Z_DOWN`] (π about x), element by element, which is how [`convert_axes`]
+/// applies it.
+pub const VERES_TO_Z_UP: [f64; 6] = [-1.0, -1.0, 1.0, -1.0, -1.0, 1.0];
 
 /// Number of rigid-body DOFs: 6 per body listed in [`HydroDatabase::bodies`] (or `n_dofs / 6`
 /// bodies when none is listed), at most `n_dofs`.
@@ -92,6 +102,16 @@ pub enum Axes {
 }
 
 impl Axes {
+    /// The short name of the axes, as the model file's `axes` field and the `.ss` title write
+    /// it: `z-up`, `veres` or `z-down`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Axes::ZUp => "z-up",
+            Axes::Veres => "veres",
+            Axes::ZDown => "z-down",
+        }
+    }
+
     /// How the axes are named in files fdi writes (the `axes` field of an MSS `.mat`).
     pub fn description(self) -> &'static str {
         match self {
@@ -100,6 +120,111 @@ impl Axes {
             Axes::ZDown => "z-down: x forward, y to starboard, z down (Fossen, MSS)",
         }
     }
+}
+
+/// The axes a fit is asked to be in (`fdi fit --axes`, the configuration key `axes`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum AxesRequest {
+    /// The axes of the code that produced the data, unconverted (the default).
+    #[default]
+    Input,
+    /// Fossen's and MSS's z-down axes: x forward, y to starboard, z down.
+    ZDown,
+    /// WAMIT's, Capytaine's and Nemoh's z-up axes: x forward, y to port, z up.
+    ZUp,
+}
+
+impl AxesRequest {
+    /// Every request, in the order documented.
+    pub const ALL: [AxesRequest; 3] = [AxesRequest::Input, AxesRequest::ZDown, AxesRequest::ZUp];
+
+    /// The word of the request: `input`, `z-down` or `z-up`.
+    pub fn name(self) -> &'static str {
+        match self {
+            AxesRequest::Input => "input",
+            AxesRequest::ZDown => "z-down",
+            AxesRequest::ZUp => "z-up",
+        }
+    }
+
+    /// One line of help, as `--help` shows it.
+    pub fn description(self) -> &'static str {
+        match self {
+            AxesRequest::Input => "The input's own axes, unconverted (default)",
+            AxesRequest::ZDown => "x forward, y starboard, z down (Fossen, MSS)",
+            AxesRequest::ZUp => {
+                "x forward, y port, z up (WAMIT, Capytaine, Nemoh, HydroDyn, WEC-Sim)"
+            }
+        }
+    }
+
+    /// The axes asked, or `None` for [`AxesRequest::Input`].
+    pub fn target(self) -> Option<Axes> {
+        match self {
+            AxesRequest::Input => None,
+            AxesRequest::ZDown => Some(Axes::ZDown),
+            AxesRequest::ZUp => Some(Axes::ZUp),
+        }
+    }
+}
+
+/// The axes of a database cannot be told, so it cannot be converted ([`convert_axes`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "the axes of these {} data are not recorded, so they cannot be converted to {} axes",
+    format.name(),
+    to.name()
+)]
+#[non_exhaustive]
+pub struct UnknownAxes {
+    /// The format the data came from.
+    pub format: crate::Format,
+    /// The axes asked.
+    pub to: Axes,
+}
+
+/// Converts `db` from its axes ([`axes`]) to `to`, recording each step; returns the axes it was
+/// in. Nothing changes when it already is in `to`. The steps: [`z_up_to_z_down`] between z-up
+/// and z-down, [`veres_to_fossen`] between VERES and z-down, both (VERES to z-down, then z-down
+/// to z-up) between VERES and z-up, which is the rotation [`VERES_TO_Z_UP`].
+///
+/// # Errors
+/// [`UnknownAxes`] when the axes of `db` cannot be told (fdi's CSV layout), `db` unchanged.
+///
+/// ```
+/// use fdi_io::convention::{Axes, axes, convert_axes};
+/// # let mut db = fdi_io::wamit::parse(" 6.283185307179586 3 3 0.6 0.1\n", &Default::default())?;
+/// assert_eq!(convert_axes(&mut db, Axes::ZDown), Ok(Axes::ZUp));
+/// assert_eq!(axes(&db), Some(Axes::ZDown));
+/// # Ok::<(), fdi_io::ReadError>(())
+/// ```
+pub fn convert_axes(db: &mut HydroDatabase, to: Axes) -> Result<Axes, UnknownAxes> {
+    let from = axes(db).ok_or(UnknownAxes { format: db.source.format, to })?;
+    match (from, to) {
+        (Axes::ZUp, Axes::ZUp) | (Axes::Veres, Axes::Veres) | (Axes::ZDown, Axes::ZDown) => {}
+        (Axes::ZUp, Axes::ZDown) | (Axes::ZDown, Axes::ZUp) => z_up_to_z_down(db),
+        (Axes::Veres, Axes::ZDown) | (Axes::ZDown, Axes::Veres) => veres_to_fossen(db),
+        (Axes::Veres, Axes::ZUp) => {
+            veres_to_fossen(db);
+            z_up_to_z_down(db);
+        }
+        (Axes::ZUp, Axes::Veres) => {
+            z_up_to_z_down(db);
+            veres_to_fossen(db);
+        }
+    }
+    Ok(from)
+}
+
+/// The conversions recorded in the metadata of `db`, in the order applied.
+pub fn conversions(db: &HydroDatabase) -> Vec<String> {
+    db.source
+        .metadata
+        .iter()
+        .filter(|(key, _)| key == "conversion")
+        .map(|(_, what)| what.clone())
+        .collect()
 }
 
 /// The axes of `db`: those of the code that produced it ([`Source::format`](crate::Source)),

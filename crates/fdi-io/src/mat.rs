@@ -131,13 +131,14 @@ impl MssRadiation {
                 k,
                 a: r.clone().map(|row| ss.a[row][r.clone()].to_vec()).collect(),
                 b: r.clone().map(|row| ss.b[row][k]).collect(),
-                c: r.clone().map(|s| sign * ss.c[i][s]).collect(),
+                // `+ 0.0` turns a −0 into +0: the bytes do not depend on the axes fitted in.
+                c: r.clone().map(|s| sign * ss.c[i][s] + 0.0).collect(),
                 d: 0.0,
             });
         }
         let a_inf = model.a_inf_matrix(db.a_inf.as_ref());
         let ma = (0..n)
-            .map(|i| (0..n).map(|k| t[i] * t[k] * a_inf[i * n + k].unwrap_or(0.0)).collect())
+            .map(|i| (0..n).map(|k| t[i] * t[k] * a_inf[i * n + k].unwrap_or(0.0) + 0.0).collect())
             .collect();
         Ok(MssRadiation {
             n_dofs: n,

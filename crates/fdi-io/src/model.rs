@@ -60,6 +60,12 @@ pub struct ModelFile {
     /// data), when the couplings make a matrix to test; `None` in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub whole_matrix: Option<WholeMatrixFile>,
+    /// The axes of the data fitted, and so of every coupling, A∞ and state space of the file
+    /// ([`Axes::name`](crate::convention::Axes::name): `z-up`, `z-down` or `veres`): the input's,
+    /// or those `--axes` converted it to ([`SourceInfo::conversions`]); `None` when they cannot
+    /// be told (fdi's CSV layout) and in older files.
+    #[serde(default)]
+    pub axes: Option<String>,
 }
 
 /// The whole-matrix passivity of a model: where the Hermitian part of `K(jω)` has a negative
@@ -133,17 +139,23 @@ pub struct SourceInfo {
     pub format: String,
     /// SHA-256 of the file's bytes, lowercase hex (64 characters).
     pub sha256: String,
+    /// The conversions applied to the data before the fit, in order (`z_up_to_z_down`,
+    /// `veres_to_fossen`, ...: [`crate::convention`]); empty, and not written, when none was.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub conversions: Vec<String>,
 }
 
 impl SourceInfo {
     /// Source information of a database [`read`](crate::read): its input's name, the format
-    /// of the data (the code they came from) and the SHA-256 of exactly the bytes parsed, so
-    /// that the input is never read a second time (a pipe could not be).
+    /// of the data (the code they came from), the SHA-256 of exactly the bytes parsed, so
+    /// that the input is never read a second time (a pipe could not be), and the conversions
+    /// its metadata record (those applied since it was read included).
     pub fn from_read(read: &crate::Read) -> Self {
         SourceInfo {
             file: read.name.clone(),
             format: read.database.source.format.name().to_string(),
             sha256: read.sha256.clone(),
+            conversions: crate::convention::conversions(&read.database),
         }
     }
 }
@@ -343,6 +355,7 @@ impl ModelFile {
             left_out: Vec::new(),
             state_space: None,
             whole_matrix: None,
+            axes: None,
         }
     }
 
@@ -484,7 +497,12 @@ impl ModelFile {
     /// ```
     /// use fdi_io::model::{ModelFile, SourceInfo};
     ///
-    /// let source = SourceInfo { file: "x.nc".into(), format: "capytaine".into(), sha256: String::new() };
+    /// let source = SourceInfo {
+    ///     file: "x.nc".into(),
+    ///     format: "capytaine".into(),
+    ///     sha256: String::new(),
+    ///     conversions: Vec::new(),
+    /// };
     /// let model = ModelFile::new("0.1.0", source, serde_json::Value::Null, vec!["Heave".into()]);
     /// let input = fdi_io::Matrix { n: 1, values: vec![2.5e6] };
     /// assert_eq!(model.a_inf_matrix(Some(&input)), [Some(2.5e6)]);

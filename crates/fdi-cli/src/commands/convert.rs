@@ -17,8 +17,17 @@ pub(crate) fn run(args: &ConvertArgs) -> anyhow::Result<()> {
     // The target is resolved before the input is read: `-o INPUT` fails at once.
     let mut targets = Targets::new(&[&args.input])?;
     let target = targets.add("-o", &args.output)?;
-    let fdi_io::Read { database: db, reader, name: file, companions, .. } =
+    let fdi_io::Read { database: mut db, reader, name: file, companions, .. } =
         super::read_database(&args.input, &read_options)?;
+    let axes = args.axes.unwrap_or_default();
+    if let Some(to) = axes.target() {
+        fdi_io::convention::convert_axes(&mut db, to).map_err(|e| {
+            anyhow::anyhow!(
+                "{file}: {e} (--axes {}): leave out --axes, or write the data in the axes wanted",
+                axes.name()
+            )
+        })?;
+    }
     for companion in &companions {
         targets.protect(companion)?;
     }
@@ -54,8 +63,15 @@ fn summary(db: &HydroDatabase, reader: Format, args: &ConvertArgs) -> String {
         (false, true) => "no A∞, A(0) present",
         (false, false) => "no A∞",
     };
+    let conversions = fdi_io::convention::conversions(db);
+    let axes = match (conversions.is_empty(), fdi_io::convention::axes(db)) {
+        (false, Some(a)) => {
+            format!(", in {} axes (converted: {})", a.name(), conversions.join(", "))
+        }
+        _ => String::new(),
+    };
     format!(
-        "{} DOFs, {freqs}, {limits}, rho {} kg/m³ ({})",
+        "{} DOFs, {freqs}, {limits}, rho {} kg/m³ ({}){axes}",
         db.n_dofs(),
         db.rho,
         rho_source(db, reader, &args.read)

@@ -31,6 +31,7 @@ pub(crate) fn run(args: &DemoArgs) -> anyhow::Result<()> {
         file: DEMO_NAME.to_string(),
         format: "capytaine".into(),
         sha256: sha256_hex(DEMO_NC),
+        conversions: Vec::new(),
     };
     // The defaults of `fdi fit`: what a user's own run gives.
     let config = FitConfig::default();

@@ -16,6 +16,7 @@ use std::time::Instant;
 
 use anyhow::{Context, anyhow};
 use fdi_io::config::FitConfig;
+use fdi_io::convention::{Axes, AxesRequest};
 use fdi_io::model::{ModelFile, SourceInfo};
 use fdi_io::{HydroDatabase, WarningCode};
 use fdi_radiation::pipeline::{self, Identification, PlanError};
@@ -53,7 +54,9 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
         // inside the identification.
         rayon::spawn(|| ());
     }
-    let read = super::read_database(&args.input, &settings.config.read_options())?;
+    let mut read = super::read_database(&args.input, &settings.config.read_options())?;
+    convert_axes(&mut read, settings.config.axes.unwrap_or_default())?;
+    check_z_up_outputs(&settings.outputs, &read)?;
     for companion in &read.companions {
         targets.targets.protect(companion)?;
     }
@@ -66,6 +69,46 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
     let db = read.database;
     let executed = execute(&db, source, settings.config, &settings.outputs, targets)?;
     Ok(if executed.model.verdict.as_deref() == Some("fail") { EXIT_FAILED_MODELS } else { 0 })
+}
+
+/// Converts the data of `read` to the axes `request` names (`--axes`), before anything is
+/// fitted. Data whose axes cannot be told (fdi's CSV layout) cannot be converted: a data error
+/// naming the file (the data cannot support the request).
+fn convert_axes(read: &mut fdi_io::Read, request: AxesRequest) -> anyhow::Result<()> {
+    let Some(to) = request.target() else { return Ok(()) };
+    fdi_io::convention::convert_axes(&mut read.database, to).map_err(|e| {
+        anyhow!(
+            "{}: {e} (--axes {}): leave out --axes, or write the data in the axes wanted",
+            read.name,
+            request.name()
+        )
+    })?;
+    Ok(())
+}
+
+/// `--wamit` and `--bemio` write formats whose readers take z-up axes (HydroDyn reads the `.1`
+/// with the `.ss` in one frame; WEC-Sim's BEMIO data are z-up): data in z-down axes are
+/// refused for them, a usage error, rather than converted back behind the user's back.
+fn check_z_up_outputs(outputs: &Outputs, read: &fdi_io::Read) -> anyhow::Result<()> {
+    if fdi_io::convention::axes(&read.database) != Some(Axes::ZDown) {
+        return Ok(());
+    }
+    for (flag, path, what) in [
+        (
+            "--wamit",
+            &outputs.wamit,
+            "a WAMIT .1, in WAMIT's z-up axes (HydroDyn reads it with the .ss in one frame)",
+        ),
+        ("--bemio", &outputs.bemio, "a BEMIO .h5, in WEC-Sim's z-up axes"),
+    ] {
+        if path.is_some() {
+            return Err(usage(format!(
+                "{flag} writes {what}, but the data of {} are in z-down axes: use --axes z-up, or leave out {flag}",
+                read.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Outcome of [`execute`], for the demo's summary.
@@ -178,6 +221,16 @@ pub(crate) fn execute(
         db.dof_labels.clone(),
         &identification,
     );
+    // The axes the data were fitted in: the input's, or those `--axes` converted them to.
+    let axes = fdi_io::convention::axes(db);
+    model.axes = axes.map(|a| a.name().to_string());
+    if let (Some(p), Some(AxesRequest::ZUp)) = (&outputs.mss, config.axes) {
+        // MSS needs its own axes: the `.mat` is converted back (`MssRadiation::from_model`).
+        notes.push(format!(
+            "{} is in MSS's z-down axes (MSS needs them); the other outputs are in z-up axes (--axes z-up)",
+            p.display()
+        ));
+    }
     model.notes = notes.clone();
     model.validate().context("the model file failed its own validation")?;
     let to_stdout = targets.targets.writes_stdout();
@@ -225,8 +278,14 @@ fn write_outputs(
         let ss = model.state_space.as_ref().ok_or_else(|| anyhow!("no state space to write"))?;
         let blocks = fdi_io::hydrodyn::StateSpaceBlocks::from_state_space(ss, db.n_dofs())
             .with_context(|| format!("writing {}", path.display()))?;
+        // The axes early on line 1, ahead of the step hint: a reader that keeps only the first
+        // 200 characters still has them.
+        let axes = match &model.axes {
+            Some(a) => format!("{a} axes"),
+            None => "the input's axes (not recorded)".to_string(),
+        };
         let mut title = format!(
-            "fdi {} radiation state space of {}",
+            "fdi {} radiation state space of {} in {axes}",
             env!("CARGO_PKG_VERSION"),
             model.source.file
         );

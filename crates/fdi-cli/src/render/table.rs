@@ -177,6 +177,16 @@ pub(crate) fn limiting_couplings(model: &ModelFile, l: &StepLimitsFile) -> Strin
     }
 }
 
+/// `, in z-down axes (converted: z_up_to_z_down)` when the data were converted before the fit,
+/// else nothing (the input's own axes, as the format says).
+pub(crate) fn axes_clause(model: &ModelFile) -> String {
+    if model.source.conversions.is_empty() {
+        return String::new();
+    }
+    let axes = model.axes.as_deref().unwrap_or("unknown");
+    format!(", in {axes} axes (converted: {})", model.source.conversions.join(", "))
+}
+
 /// The human-readable summary: one line per coupling, the totals, the notes.
 pub(crate) fn fit(
     model: &ModelFile,
@@ -189,13 +199,14 @@ pub(crate) fn fit(
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{}: {} format, {} DOFs, {} frequencies {:.4} .. {:.4} rad/s",
+        "{}: {} format, {} DOFs, {} frequencies {:.4} .. {:.4} rad/s{}",
         model.source.file,
         model.source.format,
         db.n_dofs(),
         db.n_freqs(),
         db.omega[0],
-        db.omega[db.n_freqs() - 1]
+        db.omega[db.n_freqs() - 1],
+        axes_clause(model)
     );
     let _ = writeln!(
         s,

@@ -35,7 +35,7 @@ fn replays(dir: &Path, input: &Path, flags: &[&str], ext: &str) -> Value {
 
 /// The keys every model file's `options` hold: all of FitConfig's (the list fdi-io's config
 /// tests check against the TOML parser's own and docs/config.md).
-const KEYS: [&str; 20] = [
+const KEYS: [&str; 21] = [
     "fdi_version",
     "format",
     "rho",
@@ -52,6 +52,7 @@ const KEYS: [&str; 20] = [
     "auto_clean",
     "passivity",
     "compact",
+    "axes",
     "orders",
     "drop",
     "cleaned",
@@ -73,7 +74,7 @@ fn the_options_record_every_default_and_the_version() {
     assert_eq!(keys(&options), expected);
     let defaults = serde_json::json!({
         "ainf": "auto", "couplings": "all", "max_order": 20, "r2": 0.99, "order_rule": "both",
-        "method": "sk", "passivity": "diagonal", "compact": false, "rho": 1025.0,
+        "method": "sk", "passivity": "diagonal", "compact": false, "rho": 1025.0, "axes": "input",
         // Cleaning ran; its finds are recorded, so the replay runs without the detector.
         "auto_clean": false,
         "format": null, "ulen": null, "speed": null, "wmin": null, "wmax": null,
@@ -113,6 +114,7 @@ fn non_default_options_replay_byte_for_byte() {
             "*@1.5",
         ],
         &["--couplings", "3-3,5-3", "--passivity", "select", "--method", "levy", "--rho", "1000"],
+        &["--axes", "z-down", "--couplings", "1-3,3-1,3-3"],
     ];
     let recorded: Vec<Value> = cases.iter().map(|flags| replays(d, &demo, flags, "json")).collect();
     for (flags, options) in cases.iter().zip(&recorded) {
@@ -129,6 +131,7 @@ fn non_default_options_replay_byte_for_byte() {
         (&Value::from("gn"), &Value::from(false), &serde_json::json!([]))
     );
     assert_eq!(recorded[3]["rho"], 1000.0);
+    assert_eq!(recorded[4]["axes"], "z-down");
     // A TOML configuration with per-coupling settings, recorded and replayed.
     write(
         d,

@@ -67,7 +67,12 @@ fn an_identification_becomes_a_model_file_with_one_based_descending_coefficients
         reason: None,
     });
     let id = run(&data, Some(&db.has_data), &plan).unwrap();
-    let source = SourceInfo { file: "x.1".into(), format: "wamit".into(), sha256: "0".repeat(64) };
+    let source = SourceInfo {
+        file: "x.1".into(),
+        format: "wamit".into(),
+        sha256: "0".repeat(64),
+        conversions: Vec::new(),
+    };
     let file = ModelFile::from_identification(
         "9.9.9",
         source,

@@ -58,6 +58,7 @@ fn the_filled_in_configuration_gives_the_same_plan() {
         FitConfig::default(),
         toml("couplings = \"3-3\"\n[coupling.\"3-3\"]\nwmax = 2.0\n"),
         toml("ainf = \"given\"\nauto_clean = false\ncompact = true\nwmin = 0.1\n"),
+        toml("axes = \"z-down\"\n"),
     ];
     for c in sparse {
         let full = c.effective();
@@ -83,6 +84,19 @@ fn the_filled_in_configuration_gives_the_same_plan() {
         (None, None, None, None, None)
     );
     assert_eq!(serde_json::to_value(&full).unwrap()["ainf"], "auto");
+    assert_eq!(full.axes, Some(crate::convention::AxesRequest::Input));
+    assert_eq!(serde_json::to_value(&full).unwrap()["axes"], "input");
+}
+
+#[test]
+fn axes_are_named_by_their_words() {
+    use crate::convention::AxesRequest;
+    assert_eq!(toml("axes = \"z-up\"\n").axes, Some(AxesRequest::ZUp));
+    let e = toml::from_str::<FitConfig>("axes = \"fossen\"\n").unwrap_err().to_string();
+    assert!(
+        e.contains("unknown variant `fossen`, expected one of `input`, `z-down`, `z-up`"),
+        "{e}"
+    );
 }
 
 /// The keys serde knows at the place `toml` puts an unknown one, from its error message

@@ -111,3 +111,90 @@ fn moving_a_point_mass_gives_the_rigid_body_couplings() {
     assert_eq!(db.added_mass.get(1, 1, 0), m);
     assert_eq!(db.added_mass.get(0, 4, 0), 0.0);
 }
+
+/// `db` with its source format set.
+fn from(format: crate::Format) -> HydroDatabase {
+    let mut db = sample(1, 0, 3);
+    db.source.format = format;
+    db
+}
+
+#[test]
+fn veres_to_z_up_is_a_rotation_about_z_and_the_composition_of_the_named_steps() {
+    // Rotations of π about x (z-up to z-down) and y (VERES to Fossen) are diagonal; their
+    // product is the rotation of π about z. A proper rotation turns angular velocities as it
+    // turns vectors, so the six signs are its diagonal twice.
+    let rx = [1.0, -1.0, -1.0];
+    let ry = [-1.0, 1.0, -1.0];
+    let rz: Vec<f64> = (0..3).map(|d| rx[d] * ry[d]).collect();
+    assert_eq!(rz, [-1.0, -1.0, 1.0]);
+    assert_eq!(VERES_TO_Z_UP[..3], rz[..]);
+    assert_eq!(VERES_TO_Z_UP[3..], rz[..]);
+    for d in 0..6 {
+        assert_eq!(VERES_TO_Z_UP[d], VERES_TO_FOSSEN[d] * Z_UP_TO_Z_DOWN[d]);
+    }
+
+    let original = from(crate::Format::Veres);
+    let mut db = original.clone();
+    assert_eq!(convert_axes(&mut db, Axes::ZUp), Ok(Axes::Veres));
+    assert_eq!(axes(&db), Some(Axes::ZUp));
+    assert_eq!(conversions(&db), ["veres_to_fossen", "z_up_to_z_down"]);
+    let mut direct = original.clone();
+    change_axis_signs(&mut direct, VERES_TO_Z_UP);
+    assert_eq!(db.added_mass, direct.added_mass);
+    assert_eq!(db.damping, direct.damping);
+    assert_eq!(db.a_inf, direct.a_inf);
+    assert_eq!(db.a_zero, direct.a_zero);
+    // Surge, sway, roll and pitch reverse, heave and yaw do not: 1-3 and 3-5 flip, 1-2, 3-6
+    // and surge-pitch 1-5 (both reversed) keep their sign.
+    for (i, k, s) in [(0, 2, -1.0), (2, 4, -1.0), (0, 1, 1.0), (2, 5, 1.0), (0, 4, 1.0)] {
+        assert_eq!(db.added_mass.get(i, k, 1), s * original.added_mass.get(i, k, 1), "({i},{k})");
+    }
+    // And back: z-up to VERES restores the data.
+    assert_eq!(convert_axes(&mut db, Axes::Veres), Ok(Axes::ZUp));
+    assert_eq!(axes(&db), Some(Axes::Veres));
+    assert_eq!(db.added_mass, original.added_mass);
+    assert_eq!(db.a_inf, original.a_inf);
+}
+
+#[test]
+fn convert_axes_goes_between_z_up_and_z_down_and_leaves_equal_axes_alone() {
+    let original = from(crate::Format::Wamit);
+    let mut db = original.clone();
+    assert_eq!(convert_axes(&mut db, Axes::ZUp), Ok(Axes::ZUp));
+    assert_eq!(db, original);
+    assert_eq!(convert_axes(&mut db, Axes::ZDown), Ok(Axes::ZUp));
+    let mut direct = original.clone();
+    z_up_to_z_down(&mut direct);
+    assert_eq!(db, direct);
+    assert_eq!(convert_axes(&mut db, Axes::ZUp), Ok(Axes::ZDown));
+    assert_eq!(db.added_mass, original.added_mass);
+    assert_eq!(axes(&db), Some(Axes::ZUp));
+
+    let mut veres = from(crate::Format::Veres);
+    assert_eq!(convert_axes(&mut veres, Axes::ZDown), Ok(Axes::Veres));
+    assert_eq!(conversions(&veres), ["veres_to_fossen"]);
+}
+
+#[test]
+fn data_of_unknown_axes_are_not_converted() {
+    let original = from(crate::Format::Csv);
+    let mut db = original.clone();
+    let e = convert_axes(&mut db, Axes::ZDown).unwrap_err();
+    assert_eq!(e, UnknownAxes { format: crate::Format::Csv, to: Axes::ZDown });
+    assert_eq!(
+        e.to_string(),
+        "the axes of these csv data are not recorded, so they cannot be converted to z-down axes"
+    );
+    assert_eq!(db, original);
+}
+
+#[test]
+fn axes_requests_name_their_targets() {
+    let names: Vec<&str> = AxesRequest::ALL.iter().map(|a| a.name()).collect();
+    assert_eq!(names, ["input", "z-down", "z-up"]);
+    assert_eq!(AxesRequest::default(), AxesRequest::Input);
+    assert_eq!(AxesRequest::Input.target(), None);
+    assert_eq!(AxesRequest::ZDown.target(), Some(Axes::ZDown));
+    assert_eq!(AxesRequest::ZUp.target().map(Axes::name), Some("z-up"));
+}

@@ -9,8 +9,12 @@ use super::*;
 /// A model of two couplings with a 3-state assembly (numbers chosen to exercise signs,
 /// exponents and fractions that do not print exactly in decimal).
 pub(crate) fn sample() -> ModelFile {
-    let source =
-        SourceInfo { file: "data/fpso.1".into(), format: "wamit".into(), sha256: "0f".repeat(32) };
+    let source = SourceInfo {
+        file: "data/fpso.1".into(),
+        format: "wamit".into(),
+        sha256: "0f".repeat(32),
+        conversions: Vec::new(),
+    };
     let options = serde_json::json!({
         "ainf": "given", "max_order": 20, "r2": 0.99, "order_rule": "both",
         "drop": ["3-3@2.51"], "wmin": null, "couplings": "all"
