@@ -38,7 +38,13 @@ pub const VERES_TO_FOSSEN: [f64; 6] = [-1.0, 1.0, -1.0, -1.0, 1.0, -1.0];
 pub const VERES_TO_Z_UP: [f64; 6] = [-1.0, -1.0, 1.0, -1.0, -1.0, 1.0];
 
 /// Number of rigid-body DOFs: 6 per body listed in [`HydroDatabase::bodies`] (or `n_dofs / 6`
-/// bodies when none is listed), at most `n_dofs`.
+/// bodies when none is listed), at most `n_dofs`; the DOFs after them are generalised modes.
+/// The sign changes apply to these DOFs, and their kinds (translations 1–3, rotations 4–6 of
+/// each body) give the units of a coupling.
+pub fn n_rigid_dofs(db: &HydroDatabase) -> usize {
+    n_rigid(db)
+}
+
 fn n_rigid(db: &HydroDatabase) -> usize {
     let n_bodies = if db.bodies.is_empty() { db.n_dofs() / 6 } else { db.bodies.len() };
     (6 * n_bodies).min(db.n_dofs())

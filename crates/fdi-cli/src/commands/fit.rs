@@ -317,7 +317,9 @@ fn write_outputs(
     }
     if let Some(t) = &report {
         let diagnostics = pipeline::diagnostics(data, identification);
-        let view = report::view(model, identification, &diagnostics, config, notes.to_vec());
+        let n_rigid = fdi_io::convention::n_rigid_dofs(db);
+        let view =
+            report::view(model, identification, &diagnostics, config, notes.to_vec(), n_rigid);
         let html = crate::render::html::render_html(&view);
         targets.stage(t, html.into_bytes())?;
     }

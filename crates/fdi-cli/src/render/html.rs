@@ -119,10 +119,45 @@ pub(crate) struct CouplingReport {
     pub(crate) k_t_rel_diff: f64,
     /// Poles of the model (re, im) in rad/s.
     pub(crate) poles: Vec<(f64, f64)>,
+    /// SI units of the coupling's quantities (empty: none shown).
+    pub(crate) units: CouplingUnits,
     /// `pass`, `warn` or `fail`; empty when not judged.
     pub(crate) verdict: String,
     /// The reasons for the verdict: (severity, message).
     pub(crate) concerns: Vec<(String, String)>,
+}
+
+/// The SI units of one coupling's quantities ([`crate::render::units`]); empty strings show no
+/// unit.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub(crate) struct CouplingUnits {
+    /// Of A(ω) and A∞: kg, kg·m or kg·m².
+    pub(crate) added_mass: &'static str,
+    /// Of B(ω).
+    pub(crate) damping: &'static str,
+    /// Of K(jω).
+    pub(crate) kernel: &'static str,
+    /// Of K(t).
+    pub(crate) impulse: &'static str,
+}
+
+impl CouplingUnits {
+    /// The units of coupling `i-k` (1-based) of data whose first `n_rigid` DOFs are rigid-body
+    /// DOFs.
+    pub(crate) fn of(i: usize, k: usize, n_rigid: usize) -> Self {
+        use crate::render::units::{Quantity, unit};
+        CouplingUnits {
+            added_mass: unit(i, k, Quantity::AddedMass, n_rigid),
+            damping: unit(i, k, Quantity::Damping, n_rigid),
+            kernel: unit(i, k, Quantity::Kernel, n_rigid),
+            impulse: unit(i, k, Quantity::Impulse, n_rigid),
+        }
+    }
+}
+
+/// `label (unit)`, or `label` alone when `unit` is empty.
+pub(crate) fn with_unit(label: &str, unit: &str) -> String {
+    if unit.is_empty() { label.to_owned() } else { format!("{label} ({unit})") }
 }
 
 /// Anchor ids of the couplings, unique even if a coupling appears twice.

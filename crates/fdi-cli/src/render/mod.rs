@@ -8,12 +8,14 @@
 //! - [`table`]: the summary table and notes of `fdi fit`.
 //! - [`fmt`]: the one significant-digit formatter every renderer uses, in a terminal and an
 //!   HTML style.
+//! - [`units`]: the SI units of added mass, damping, K(jω) and K(t) by coupling type.
 
 pub(crate) mod fmt;
 pub(crate) mod html;
 pub(crate) mod inspect;
 mod svg;
 pub(crate) mod table;
+pub(crate) mod units;
 
 /// Escapes text for HTML content and attribute values (the report and its SVG plots).
 fn escape(text: &str) -> String {

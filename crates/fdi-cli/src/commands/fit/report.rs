@@ -5,15 +5,17 @@ use fdi_io::config::FitConfig;
 use fdi_io::model::ModelFile;
 use fdi_radiation::pipeline::{Diagnostics, Identification, Removal};
 
-use crate::render::html::{CouplingReport, ReportData, StepLimitsReport};
+use crate::render::html::{CouplingReport, CouplingUnits, ReportData, StepLimitsReport};
 
-/// The report of `model`, fitted as `identification` says, with `diagnostics` of it.
+/// The report of `model`, fitted as `identification` says, with `diagnostics` of it, to data
+/// whose first `n_rigid` DOFs are rigid-body DOFs (the units of the couplings).
 pub(super) fn view(
     model: &ModelFile,
     identification: &Identification,
     diagnostics: &Diagnostics,
     config: &FitConfig,
     notes: Vec<String>,
+    n_rigid: usize,
 ) -> ReportData {
     let couplings = diagnostics
         .couplings
@@ -67,6 +69,7 @@ pub(super) fn view(
                 k_t_model: d.impulse.from_model.clone(),
                 k_t_rel_diff: d.impulse.normalized_difference,
                 poles: m.poles.iter().map(|p| (p[0], p[1])).collect(),
+                units: CouplingUnits::of(m.i, m.k, n_rigid),
             })
         })
         .collect();
@@ -97,8 +100,17 @@ pub(super) fn view(
     ReportData {
         title: format!("fdi radiation models of {}", model.source.file),
         source: format!(
-            "{} ({}), sha256 {}",
-            model.source.file, model.source.format, model.source.sha256
+            "{} ({}), sha256 {}; {}",
+            model.source.file,
+            model.source.format,
+            model.source.sha256,
+            match (&model.axes, model.source.conversions.is_empty()) {
+                (Some(a), true) => format!("data in {a} axes, as in the input"),
+                (Some(a), false) => {
+                    format!("data in {a} axes (converted: {})", model.source.conversions.join(", "))
+                }
+                (None, _) => "data in the input's axes (not recorded)".to_string(),
+            }
         ),
         options_summary,
         r2_threshold: config.r2.unwrap_or(0.99),

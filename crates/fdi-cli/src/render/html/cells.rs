@@ -74,9 +74,15 @@ impl Verdicts {
     }
 }
 
-/// A∞ of `c` to 4 significant digits, and where it came from (`given` or `estimated`).
+/// A∞ of `c` to 4 significant digits with its unit, and where it came from (`given` or
+/// `estimated`).
 pub(super) fn a_inf_text(c: &CouplingReport) -> (String, &'static str) {
-    (sig(c.a_inf, 4, Html), if c.a_inf_estimated { "estimated" } else { "given" })
+    let value = sig(c.a_inf, 4, Html);
+    let value = match c.units.added_mass {
+        "" => value,
+        unit => format!("{value}\u{a0}{unit}"),
+    };
+    (value, if c.a_inf_estimated { "estimated" } else { "given" })
 }
 
 /// Subscript digits of a coupling, "₃₅" (or "₁₂,₃" when an index has two digits).

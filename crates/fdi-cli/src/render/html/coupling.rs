@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 
 use super::cells::{Verdicts, a_inf_text, band, passive_class};
-use super::{CouplingReport, plots};
+use super::{CouplingReport, plots, with_unit};
 use crate::render::fmt::{Style::Html, sig};
 use crate::render::{escape, svg};
 
@@ -163,8 +163,11 @@ fn removed_points(out: &mut String, c: &CouplingReport) {
         out.push_str("<p class=\"note\">no points removed</p>\n");
         return;
     }
-    out.push_str(
-        "<table class=\"dropped\"><thead><tr><th>\u{3c9} (rad/s)</th><th>A</th><th>B</th><th class=\"l\">reason</th></tr></thead><tbody>\n",
+    let _ = writeln!(
+        out,
+        "<table class=\"dropped\"><thead><tr><th>\u{3c9} (rad/s)</th><th>{}</th><th>{}</th><th class=\"l\">reason</th></tr></thead><tbody>",
+        escape(&with_unit("A", c.units.added_mass)),
+        escape(&with_unit("B", c.units.damping))
     );
     for (w, a, b, reason) in &c.dropped {
         let _ = writeln!(

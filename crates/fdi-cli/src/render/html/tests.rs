@@ -8,9 +8,8 @@ use checks::{assert_finite_coordinates, check_well_formed, plots_titled, section
 use fixtures::{degenerate_report, synthetic_coupling, synthetic_report};
 
 use super::cells::{fmt_r2, subscript};
-use super::plots::phase_points;
+use super::plots::{self, phase_near, phase_points};
 use super::*;
-use crate::render::svg::{self, Axis, Plot, Series};
 
 #[test]
 fn page_is_well_formed_and_self_contained() {
@@ -190,21 +189,140 @@ fn degenerate_data_does_not_break_the_page() {
 }
 
 #[test]
-fn phase_lines_break_where_the_phase_wraps() {
+fn the_phase_is_unwrapped() {
+    // 170° then −170°: a continuation to 190°, not a 340° swing.
     let w = vec![1.0, 2.0, 3.0, 4.0];
-    // 170° then −170°: a wrap, not a 340° swing.
     let k: Vec<(f64, f64)> = [170.0f64, 179.0, -170.0, -160.0]
         .iter()
         .map(|d| (d.to_radians().cos(), d.to_radians().sin()))
         .collect();
     let pts = phase_points(&w, &k);
-    assert_eq!(pts.len(), 5);
-    assert!(pts[2].0.is_nan() && pts[2].1.is_nan());
-    let mut plot = Plot::new("t", "phase", Axis::log("w"), Axis::linear("deg"));
-    plot.series.push(Series::line("model", "#000", pts));
-    let out = svg::render(&plot);
-    assert_eq!(out.matches("<polyline").count(), 2);
-    assert!(!out.contains("not shown"), "a break is not a missing point");
+    let deg: Vec<f64> = pts.iter().map(|p| p.1).collect();
+    for (got, want) in deg.iter().zip([170.0, 179.0, 190.0, 200.0]) {
+        assert!((got - want).abs() < 1e-9, "{deg:?}");
+    }
+    // A delay e^{−jωT} turns the phase through many turns: unwrapped, it is the straight line
+    // −ωT (in degrees), with no neighbours more than 180° apart.
+    let t = 2.0;
+    let w: Vec<f64> = (0..400).map(|l| 0.05 + 0.05 * l as f64).collect();
+    let k: Vec<(f64, f64)> = w.iter().map(|&w: &f64| ((w * t).cos(), -(w * t).sin())).collect();
+    let pts = phase_points(&w, &k);
+    for pair in pts.windows(2) {
+        assert!((pair[1].1 - pair[0].1).abs() < 180.0, "{pair:?}");
+    }
+    for &(w, deg) in &pts {
+        assert!((deg - (-w * t).to_degrees()).abs() < 1e-6, "{w}: {deg}");
+    }
+    // The data markers take the model's branch.
+    let data = phase_near(&[10.0], &[k[199]], &pts);
+    assert!((data[0].1 - pts[199].1).abs() < 1e-6, "{data:?} {:?}", pts[199]);
+}
+
+/// The `points` of every `<polyline>` of `svg` whose stroke is `color`, as (x, y) pixels.
+fn polylines(svg: &str, color: &str) -> Vec<Vec<(f64, f64)>> {
+    svg.split("<polyline points=\"")
+        .skip(1)
+        .filter(|p| p.contains(&format!("stroke=\"{color}\"")))
+        .map(|p| {
+            p[..p.find('"').unwrap()]
+                .split_whitespace()
+                .map(|xy| {
+                    let (x, y) = xy.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_plotted_phase_has_no_jump_of_half_a_turn() {
+    // A kernel with a delay, whose phase passes ±180° several times in the band plotted.
+    let mut data = synthetic_report();
+    let c = &mut data.couplings[0];
+    c.k_hat =
+        c.model_omega.iter().map(|&w| (10.0 * (w * 0.8).cos(), -10.0 * (w * 0.8).sin())).collect();
+    let html = render_html(&data);
+    let plot = plots_titled(section(&html, "coupling-3-3"), "phase")[0];
+    // One solid model line (the fitted band) and the dashed extrapolated parts, in pixels; the
+    // y axis spans the unwrapped range, so 180° is a fraction of the plot's height.
+    let lines = polylines(plot, "#d1492e");
+    assert!(!lines.is_empty());
+    let ys: Vec<f64> = lines.iter().flatten().map(|p| p.1).collect();
+    let span = ys.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+        - ys.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let w_max = 30.0f64;
+    // The whole curve turns by ω_max·0.8 rad, in degrees; the pixels per degree follow.
+    let turn = (w_max * 0.8).to_degrees() - (0.02f64 * 0.8).to_degrees();
+    let px_per_deg = span / turn;
+    for line in &lines {
+        for pair in line.windows(2) {
+            assert!((pair[1].1 - pair[0].1).abs() < 180.0 * px_per_deg, "{pair:?}");
+        }
+    }
+}
+
+#[test]
+fn the_axes_and_a_inf_carry_the_units_of_the_coupling() {
+    let html = render_html(&synthetic_report());
+    // 3-5: heave against pitch, a translation and a rotation.
+    let s = section(&html, "coupling-3-5");
+    let label = |title: &str| plots_titled(s, title)[0];
+    assert!(
+        label("added mass").contains("A\u{2083}\u{2085} (kg\u{b7}m)"),
+        "{}",
+        label("added mass")
+    );
+    assert!(label("damping").contains("B\u{2083}\u{2085} (kg\u{b7}m/s)"));
+    assert!(label("|K").contains("|K\u{2083}\u{2085}(j\u{3c9})| (kg\u{b7}m/s)"));
+    assert!(label("impulse response").contains("K\u{2083}\u{2085}(t) (kg\u{b7}m/s\u{b2})"));
+    assert!(s.contains("\u{2212}1.400e8\u{a0}kg\u{b7}m (estimated)"), "the A\u{221e} fact");
+    // The summary's A∞ column, by coupling type.
+    let summary = &html[html.find("<table class=\"summary\">").unwrap()..];
+    let summary = &summary[..summary.find("</table>").unwrap()];
+    for unit in
+        ["3.500e7\u{a0}kg<", "\u{2212}1.400e8\u{a0}kg\u{b7}m<", "7.000e9\u{a0}kg\u{b7}m\u{b2}<"]
+    {
+        assert!(summary.contains(unit), "{unit} in {summary}");
+    }
+    // The removed points' table of 3-3 (two translations).
+    let s = section(&html, "coupling-3-3");
+    assert!(s.contains("<th>A (kg)</th><th>B (kg/s)</th>"));
+}
+
+#[test]
+fn the_model_outside_the_fitted_band_is_dashed_and_in_the_legend() {
+    let html = render_html(&synthetic_report());
+    let s = section(&html, "coupling-3-5");
+    for title in ["added mass", "damping", "|K", "phase"] {
+        let plot = plots_titled(s, title)[0];
+        assert!(plot.contains(&format!(">{}</text>", plots::EXTRAPOLATED)), "{title}: legend");
+        let model: Vec<&str> = plot
+            .split("<polyline points=\"")
+            .skip(1)
+            .filter(|p| p.contains("stroke=\"#d1492e\""))
+            .collect();
+        // The fitted band solid, the parts below and above it dashed.
+        assert_eq!(model.len(), 3, "{title}");
+        assert_eq!(
+            model
+                .iter()
+                .filter(|p| p[..p.find("/>").unwrap()].contains("stroke-dasharray"))
+                .count(),
+            2,
+            "{title}"
+        );
+    }
+    // The split itself: the parts outside share the band's end points, with a break between.
+    let model: Vec<(f64, f64)> = (1..=6).map(|x| (x as f64, 0.0)).collect();
+    let (inside, outside) = plots::split_extrapolated(&model, 2.5, 4.0);
+    assert_eq!(inside, [(3.0, 0.0), (4.0, 0.0)]);
+    assert_eq!(outside.len(), 7);
+    assert_eq!(&outside[..3], &[(1.0, 0.0), (2.0, 0.0), (3.0, 0.0)]);
+    assert!(outside[3].0.is_nan());
+    assert_eq!(&outside[4..], &[(4.0, 0.0), (5.0, 0.0), (6.0, 0.0)]);
+    let (inside, outside) = plots::split_extrapolated(&model, 0.5, 9.0);
+    assert_eq!((inside.len(), outside.len()), (6, 0));
 }
 
 #[test]

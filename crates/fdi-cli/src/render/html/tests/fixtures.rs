@@ -1,7 +1,7 @@
 //! Synthetic report data: couplings whose data and model come from the same known kernel, and
 //! couplings with degenerate data (zeros, NaN, a single point, mismatched lengths, nothing).
 
-use super::super::{CouplingReport, ReportData, StepLimitsReport};
+use super::super::{CouplingReport, CouplingUnits, ReportData, StepLimitsReport};
 
 /// A second-order kernel term K(s) = c s / (s² + 2ζω₀ s + ω₀²).
 #[derive(Clone, Copy)]
@@ -60,6 +60,7 @@ pub(super) fn synthetic_coupling(i: usize, k: usize, scale: f64, n_drop: usize) 
         r2_b: 0.9931,
         stable: true,
         passive: if i == k { Some(true) } else { None },
+        units: CouplingUnits::of(i, k, 6),
         ..CouplingReport::default()
     };
     for (l, &w) in all_w.iter().enumerate() {
