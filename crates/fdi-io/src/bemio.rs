@@ -92,6 +92,9 @@ pub struct BemioStateSpace {
 pub struct Bemio {
     /// `bem_data/code`: the code the data came from.
     pub code: String,
+    /// `bem_data/axes`: the axes of the data ([`Axes::description`](crate::convention::Axes::description)),
+    /// or `not recorded`; fdi's own dataset, which BEMIO does not read.
+    pub axes: String,
     /// Water density, kg/m³.
     pub rho: f64,
     /// Gravitational acceleration, m/s².
@@ -276,6 +279,9 @@ impl Bemio {
         let state_space = state_space(db, identification, &irf_t, &irf_k)?;
         let bemio = Bemio {
             code: db.source.format.name().to_uppercase(),
+            axes: crate::convention::axes(db)
+                .map_or("not recorded", crate::convention::Axes::description)
+                .to_string(),
             rho,
             g: db.g,
             water_depth: db.depth.filter(|d| d.is_finite() && *d > 0.0),

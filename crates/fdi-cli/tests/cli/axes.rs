@@ -251,3 +251,25 @@ fn convert_writes_the_database_in_the_axes_asked() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(json(&d.join("m.json"))["axes"], "z-down");
 }
+
+#[test]
+fn the_bemio_file_names_the_axes_of_its_data() {
+    // VERES data turned into WEC-Sim's z-up axes, and as they are.
+    let dir = tmp();
+    let d = dir.path();
+    let re7 = fixtures("veres").join("v2-two-speeds.re7");
+    let re7 = re7.to_str().unwrap();
+    for (flags, axes) in [
+        (&["--axes", "z-up"][..], "z-up: x forward, y to port, z up (WAMIT, Capytaine, Nemoh)"),
+        (&[][..], "VERES: x to the stern, y to starboard, z up"),
+    ] {
+        let mut args = vec!["fit", re7, "--bemio", "m.h5"];
+        args.extend_from_slice(flags);
+        let o = fdi(d, &args);
+        assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+        let bytes = std::fs::read(d.join("m.h5")).unwrap();
+        let file = hdf5_reader::Hdf5File::from_bytes(&bytes).unwrap();
+        let got = file.dataset("bem_data/axes").unwrap().read_string().unwrap();
+        assert_eq!(got, axes, "{flags:?}");
+    }
+}

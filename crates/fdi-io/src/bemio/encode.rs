@@ -62,6 +62,7 @@ pub(super) fn encode(bemio: &Bemio) -> Result<Vec<u8>, WriteError> {
     let mut d = Datasets(Vec::new());
 
     d.text("bem_data/code", &bemio.code)?;
+    d.text("bem_data/axes", &bemio.axes)?;
     let sp = "simulation_parameters";
     d.numeric(&format!("{sp}/scaled"), &[1, 1], &[0.0], "", "")?;
     d.numeric(&format!("{sp}/g"), &[1, 1], &[bemio.g], "Gravitational acceleration", "m/s^2")?;

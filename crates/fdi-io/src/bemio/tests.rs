@@ -132,6 +132,8 @@ fn every_dataset_read_by_read_bemio_h5_is_there_with_matlab_s_shape() {
     }
     let code = file.dataset("bem_data/code").unwrap().read_string().unwrap();
     assert_eq!(code, "WAMIT");
+    let axes = file.dataset("bem_data/axes").unwrap().read_string().unwrap();
+    assert_eq!(axes, "z-up: x forward, y to port, z up (WAMIT, Capytaine, Nemoh)");
     let units = file.dataset("simulation_parameters/w").unwrap().attribute("units").unwrap();
     assert_eq!(units.read_string().unwrap(), "rad/s");
 }
