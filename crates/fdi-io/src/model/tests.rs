@@ -13,7 +13,7 @@ pub(crate) fn sample() -> ModelFile {
         file: "data/fpso.1".into(),
         format: "wamit".into(),
         sha256: "0f".repeat(32),
-        conversions: Vec::new(),
+        conversions: vec!["z_up_to_z_down".into()],
     };
     let options = serde_json::json!({
         "ainf": "given", "max_order": 20, "r2": 0.99, "order_rule": "both",
@@ -21,6 +21,7 @@ pub(crate) fn sample() -> ModelFile {
     });
     let dofs = ["Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw"].map(String::from).to_vec();
     let mut m = ModelFile::new("0.1.0", source, options, dofs);
+    m.axes = Some("z-down".into());
     m.couplings.push(CouplingModel {
         i: 3,
         k: 3,
@@ -305,6 +306,24 @@ fn sha256_of_known_input() {
     assert_eq!(s.sha256, sha256_hex(text));
     assert_eq!(s.format, "wamit");
     assert_eq!(s.file, path.display().to_string());
+    assert!(s.conversions.is_empty());
+    // A conversion applied after reading is recorded.
+    let mut read = read;
+    crate::convention::convert_axes(&mut read.database, crate::convention::Axes::ZDown).unwrap();
+    assert_eq!(SourceInfo::from_read(&read).conversions, ["z_up_to_z_down"]);
+}
+
+#[test]
+fn files_without_axes_or_conversions_read() {
+    // Older files have neither field; a file without conversions writes none.
+    let mut v = serde_json::to_value(sample()).unwrap();
+    v.as_object_mut().unwrap().remove("axes");
+    v["source"].as_object_mut().unwrap().remove("conversions");
+    let m: ModelFile = serde_json::from_value(v).unwrap();
+    assert_eq!((m.axes, m.source.conversions.len()), (None, 0));
+    let mut m = sample();
+    m.source.conversions.clear();
+    assert_eq!(serde_json::to_value(&m).unwrap()["source"].get("conversions"), None);
 }
 
 /// Every key the schema can write appears, as `key`, in docs/model-file.md.
