@@ -205,11 +205,11 @@ fn the_mss_file_stays_in_mss_axes_whatever_the_fit_is_in() {
     let d = dir.path();
     let re7 = fixtures("veres").join("v2-two-speeds.re7");
     let re7 = re7.to_str().unwrap();
-    let o = fdi(d, &["fit", re7, "--axes", "z-up", "--mss", "zu.mat"]);
+    let o = fdi(d, &["fit", re7, "--axes", "z-up", "--mss", "up.mat"]);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(
         stdout(&o).contains(
-            "note: zu.mat is in MSS's z-down axes (MSS needs them); the other outputs are in z-up axes (--axes z-up)\n"
+            "note: up.mat is in MSS's z-down axes (MSS needs them); the other outputs are in z-up axes (--axes z-up)\n"
         ),
         "{}",
         stdout(&o)
@@ -218,8 +218,22 @@ fn the_mss_file_stays_in_mss_axes_whatever_the_fit_is_in() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(!stdout(&o).contains("z-down axes"), "{}", stdout(&o));
     let (a, b) =
-        (std::fs::read(d.join("zu.mat")).unwrap(), std::fs::read(d.join("in.mat")).unwrap());
+        (std::fs::read(d.join("up.mat")).unwrap(), std::fs::read(d.join("in.mat")).unwrap());
     // The 116-byte text header carries the time of writing; the data follow it.
+    assert_eq!(a.len(), b.len());
+    assert!(a[128..] == b[128..], "the .mat files differ beyond the header");
+
+    // Fitted in z-down axes, the data need no further conversion: the same `.mat` as from the
+    // z-up data converted by the writer.
+    let demo = demo();
+    let demo = demo.to_str().unwrap();
+    let o = fdi(d, &["fit", demo, "--axes", "z-down", "--mss", "zd.mat"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stdout(&o).contains("MSS's z-down axes"), "{}", stdout(&o));
+    let o = fdi(d, &["fit", demo, "--mss", "zu.mat"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (a, b) =
+        (std::fs::read(d.join("zd.mat")).unwrap(), std::fs::read(d.join("zu.mat")).unwrap());
     assert_eq!(a.len(), b.len());
     assert!(a[128..] == b[128..], "the .mat files differ beyond the header");
 }
