@@ -129,16 +129,27 @@ const REACH_WINDOW: usize = 3;
 
 /// The out-of-reach rule applies from this order on (below it one more resonance captured can
 /// still change the misfit by orders of magnitude).
-const REACH_FROM: usize = 6;
+const REACH_FROM: usize = 7;
+
+/// The out-of-reach rule applies only to a misfit at least this many times the allowed one,
+/// and at least [`REACH_POOR`]: a plateau just short of the threshold may be one resonance away
+/// from it.
+const REACH_FAR: f64 = 10.0;
+
+/// The smallest misfit the out-of-reach rule applies to (R² below 0.9), whatever the threshold:
+/// a fit that good may still be worth refining towards a strict threshold.
+const REACH_POOR: f64 = 0.1;
 
 /// The out-of-reach rule stops when the misfit extrapolated to the largest order is still this
 /// many times the misfit the threshold allows.
 const REACH_MARGIN: f64 = 4.0;
 
 /// Whether the threshold is out of reach: `best[j]` is the best misfit of the rule up to the
-/// `j`-th order tried (`first + j`); when the misfit, decreasing at its geometric rate over the
-/// last [`REACH_WINDOW`] orders, would still be [`REACH_MARGIN`] times `allowed` at order `last`,
-/// no order up to `last` is expected to meet the rule.
+/// `j`-th order tried (`first + j`); when the misfit is [`REACH_FAR`] times `allowed` (and at
+/// least [`REACH_POOR`]) and,
+/// decreasing at its geometric rate over the last [`REACH_WINDOW`] orders, would still be
+/// [`REACH_MARGIN`] times `allowed` at order `last`, no order up to `last` is expected to meet
+/// the rule.
 fn out_of_reach(best: &[f64], first: usize, last: usize, allowed: f64) -> bool {
     let j = best.len().saturating_sub(1);
     let n = first + j;
@@ -146,7 +157,7 @@ fn out_of_reach(best: &[f64], first: usize, last: usize, allowed: f64) -> bool {
         return false;
     }
     let (now, then) = (best[j], best[j - REACH_WINDOW]);
-    if !(now > allowed && then > 0.0) {
+    if !(now > (REACH_FAR * allowed).max(REACH_POOR) && then > 0.0) {
         return false;
     }
     let rate = (now / then).min(1.0).powf(1.0 / REACH_WINDOW as f64);
@@ -732,17 +743,22 @@ mod reach_tests {
 
     #[test]
     fn a_plateau_far_from_the_threshold_is_out_of_reach() {
-        // Orders 2..=7: the misfit creeps from 0.5 to 0.3; at that rate order 20 still has
-        // about 0.03, far above the 0.01 that R² = 0.99 allows.
-        let best = [0.9, 0.5, 0.45, 0.4, 0.35, 0.3];
+        // Orders 2..=8: the misfit creeps from 0.5 to 0.36; at that rate order 20 still has
+        // about 0.2, far above the 0.01 that R² = 0.99 allows.
+        let best = [0.9, 0.5, 0.45, 0.42, 0.4, 0.38, 0.36];
         assert!(out_of_reach(&best, 2, 20, 0.01));
-        // One order earlier (order 6) it is too soon to say.
-        assert!(!out_of_reach(&best[..4], 2, 20, 0.01));
+        // One order earlier (order 7) it is too soon to say.
+        assert!(!out_of_reach(&best[..5], 2, 20, 0.01));
+        // A plateau within 10 times the allowed misfit may be one resonance away.
+        assert!(!out_of_reach(&[0.9, 0.5, 0.09, 0.09, 0.09, 0.09, 0.09], 2, 20, 0.01));
         // A misfit that halves every order reaches the threshold well before order 20.
-        let fast = [0.9, 0.5, 0.25, 0.12, 0.06, 0.03];
+        let fast = [0.9, 0.8, 0.7, 0.6, 0.4, 0.25, 0.15];
         assert!(!out_of_reach(&fast, 2, 20, 0.01));
+        // A strict threshold does not make a good fit hopeless.
+        let good = [0.5, 0.2, 0.05, 0.02, 0.015, 0.012, 0.01];
+        assert!(!out_of_reach(&good, 2, 20, 1e-4));
         // No order left to try, or the threshold met: not this rule's business.
-        assert!(!out_of_reach(&best, 2, 7, 0.01));
-        assert!(!out_of_reach(&[0.9, 0.5, 0.2, 0.1, 0.05, 0.005], 2, 20, 0.01));
+        assert!(!out_of_reach(&best, 2, 8, 0.01));
+        assert!(!out_of_reach(&[0.9, 0.5, 0.2, 0.1, 0.05, 0.01, 0.005], 2, 20, 0.01));
     }
 }

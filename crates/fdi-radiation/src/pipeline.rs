@@ -24,6 +24,7 @@
 use std::fmt;
 
 use crate::clean::{self, CleanOptions, WildReason};
+use crate::mimo::CouplingSamples;
 use crate::survey;
 use crate::{
     CouplingFailure, CouplingOverride, MatrixData, MatrixModel, MatrixOptions, PassivityMode,
@@ -784,15 +785,7 @@ pub fn run_with_progress(
     }
     jobs.sort_by_key(|j| (j.i, j.k));
     let mut matrix = matrix;
-    let whole_matrix = whole::run(
-        data,
-        &mut matrix,
-        &jobs,
-        plan.passivity,
-        plan.options.r2_threshold,
-        &mut notes,
-    )?;
-    let judge = |job: &mut CouplingJob| {
+    let judge = |job: &mut CouplingJob, matrix: &MatrixModel| {
         if let Some(model) = matrix.model(job.i, job.k) {
             let max_order = job.fixed_order.unwrap_or(plan.options.max_order);
             job.assessment = Some(verdict::assess(
@@ -806,11 +799,39 @@ pub fn run_with_progress(
             ));
         }
     };
-    if plan.parallel {
-        use rayon::prelude::*;
-        jobs.par_iter_mut().for_each(judge);
+    let judge_all = |jobs: &mut [CouplingJob], matrix: &MatrixModel| {
+        if plan.parallel {
+            use rayon::prelude::*;
+            jobs.par_iter_mut().for_each(|j| judge(j, matrix));
+        } else {
+            jobs.iter_mut().for_each(|j| judge(j, matrix));
+        }
+    };
+    let kept: Vec<(usize, usize, Vec<usize>)> =
+        jobs.iter().map(|j| (j.i, j.k, j.samples.kept.clone())).collect();
+    let samples: Vec<CouplingSamples<'_>> =
+        kept.iter().map(|(i, k, kept)| CouplingSamples { i: *i, k: *k, kept }).collect();
+    let whole_step = |notes: &mut Vec<Note>| {
+        whole::run(data, &matrix, &samples, plan.passivity, plan.options.r2_threshold, notes)
+    };
+    let outcome = if plan.parallel && plan.passivity != PassivityMode::Enforce {
+        // Only enforcement changes models: otherwise the verdicts are judged during the
+        // whole-matrix test, on the other cores.
+        let (outcome, ()) =
+            rayon::join(|| whole_step(&mut notes), || judge_all(&mut jobs, &matrix));
+        outcome?
     } else {
-        jobs.iter_mut().for_each(judge);
+        let outcome = whole_step(&mut notes)?;
+        if let Some(enforced) = &outcome.enforced {
+            judge_all(&mut jobs, enforced);
+        } else {
+            judge_all(&mut jobs, &matrix);
+        }
+        outcome
+    };
+    let whole_matrix = outcome.whole;
+    if let Some(enforced) = outcome.enforced {
+        matrix = enforced;
     }
     let mut identification = Identification {
         matrix,

@@ -126,22 +126,13 @@ impl StepLimits {
             abm4: f64::INFINITY,
             limiting_pole: first,
         };
-        // Fastest first: a pole's RK4 and ABM4 limits are below 8/|λ| and 3/|λ|, so once
-        // those bounds exceed the smallest limit found, the pole cannot set it.
-        distinct.sort_by(|a, b| b.norm().total_cmp(&a.norm()));
         for &p in &distinct {
             out.forward_euler = out.forward_euler.min(forward_euler_limit(p));
-            let modulus = p.norm();
-            if RK4_BOUND / modulus >= out.rk4 && ABM4_BOUND / modulus >= out.abm4 {
-                continue;
-            }
             out.rk4 = out.rk4.min(rk4_limit(p));
-            if ABM4_BOUND / modulus < out.abm4 {
-                let h = abm4_limit(p);
-                if h < out.abm4 {
-                    out.abm4 = h;
-                    out.limiting_pole = p;
-                }
+            let h = abm4_limit(p);
+            if h < out.abm4 {
+                out.abm4 = h;
+                out.limiting_pole = p;
             }
         }
         Ok(out)

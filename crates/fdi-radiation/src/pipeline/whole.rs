@@ -1,6 +1,6 @@
 //! The whole-matrix passivity step of [`run`](super::run): test, data level, enforcement, notes.
 
-use super::{CouplingJob, Note, PlanError};
+use super::{Note, PlanError};
 use crate::mimo::{self, CouplingSamples, DATA_TOLERANCE, WholeMatrix};
 use crate::{MatrixData, MatrixModel, PassivityMode};
 
@@ -18,15 +18,38 @@ fn dof_scales(data: &MatrixData) -> Vec<f64> {
         .collect()
 }
 
-/// Tests `matrix` as a whole and, with [`PassivityMode::Enforce`], makes it passive; pushes the
-/// notes. `jobs` sorted by `(i, k)`.
+/// What [`run`] found, and the passive matrix it made when it made one.
+pub(super) struct Outcome {
+    /// The whole-matrix result; `None` when not tested.
+    pub(super) whole: Option<WholeMatrix>,
+    /// The enforced models, replacing the identification's; `None` when nothing was changed.
+    pub(super) enforced: Option<MatrixModel>,
+}
+
+/// Tests `matrix` as a whole and, with [`PassivityMode::Enforce`], makes it passive (only then is
+/// [`Outcome::enforced`] given); pushes the notes. `samples` are the kept samples of each
+/// coupling, sorted by `(i, k)`.
 pub(super) fn run(
     data: &MatrixData,
-    matrix: &mut MatrixModel,
-    jobs: &[CouplingJob],
+    matrix: &MatrixModel,
+    samples: &[CouplingSamples<'_>],
     mode: PassivityMode,
     threshold: f64,
     notes: &mut Vec<Note>,
+) -> Result<Outcome, PlanError> {
+    let mut enforced = None;
+    let whole = test_and_enforce(data, matrix, samples, mode, threshold, notes, &mut enforced)?;
+    Ok(Outcome { whole, enforced })
+}
+
+fn test_and_enforce(
+    data: &MatrixData,
+    matrix: &MatrixModel,
+    samples: &[CouplingSamples<'_>],
+    mode: PassivityMode,
+    threshold: f64,
+    notes: &mut Vec<Note>,
+    enforced: &mut Option<MatrixModel>,
 ) -> Result<Option<WholeMatrix>, PlanError> {
     if mode == PassivityMode::Ignore {
         return Ok(None);
@@ -34,11 +57,11 @@ pub(super) fn run(
     let scale = dof_scales(data);
     let Some(before) = mimo::test(matrix, &scale)? else { return Ok(None) };
     let n_freqs = data.n_freqs();
-    let kept: Vec<((usize, usize), Vec<bool>)> = jobs
+    let kept: Vec<((usize, usize), Vec<bool>)> = samples
         .iter()
         .map(|j| {
             let mut mask = vec![false; n_freqs];
-            for &f in &j.samples.kept {
+            for &f in j.kept {
                 mask[f] = true;
             }
             ((j.i, j.k), mask)
@@ -78,12 +101,8 @@ pub(super) fn run(
             return Ok(Some(whole));
         }
         if needed {
-            let samples: Vec<CouplingSamples<'_>> = jobs
-                .iter()
-                .map(|j| CouplingSamples { i: j.i, k: j.k, kept: &j.samples.kept })
-                .collect();
-            let original = matrix.clone();
-            let e = mimo::enforce(matrix, data, &samples, &whole.scale, target)?;
+            let mut candidate = matrix.clone();
+            let e = mimo::enforce(&mut candidate, data, samples, &whole.scale, target)?;
             let rejected = e
                 .changes
                 .iter()
@@ -91,7 +110,6 @@ pub(super) fn run(
                 .filter(|&(_, b, a)| a < b.min(threshold) - mimo::MAX_LOSS)
                 .min_by(|x, y| x.2.total_cmp(&y.2));
             if rejected.is_some() {
-                *matrix = original;
                 whole.rejected = rejected;
                 whole.enforcement = Some(e);
                 notes.push(Note::MatrixNotPassive {
@@ -103,7 +121,8 @@ pub(super) fn run(
                 });
                 return Ok(Some(whole));
             }
-            let after = mimo::test(matrix, &whole.scale)?;
+            let after = mimo::test(&candidate, &whole.scale)?;
+            *enforced = Some(candidate);
             let largest_loss = e
                 .changes
                 .iter()

@@ -223,3 +223,17 @@ fn the_schur_cohn_test_agrees_with_the_roots() {
     assert!(checked > 3900);
     assert!(!abm4_unstable(c(-0.1, 0.0)) && abm4_unstable(c(-2.0, 0.0)));
 }
+
+#[test]
+fn a_slow_light_pole_sets_the_limit_below_a_fast_damped_one() {
+    // The ABM4 region meets the imaginary axis only at 0: a lightly damped pole at 1 rad/s
+    // allows a far smaller step than a real one of larger modulus, whatever their order.
+    let (fast, light) = (c(-1.2, 0.0), c(-0.001, 1.0));
+    let limit = abm4_limit(light);
+    assert!(limit < 0.5 * abm4_limit(fast), "{limit}");
+    for poles in [[fast, light, light.conj()], [light, light.conj(), fast]] {
+        let s = StepLimits::from_eigenvalues(&poles).unwrap();
+        assert_eq!(s.abm4, limit);
+        assert_eq!(s.limiting_pole, light);
+    }
+}
