@@ -84,6 +84,7 @@
 
 pub mod admissible;
 pub mod clean;
+pub mod columns;
 mod data;
 mod error;
 mod identify;

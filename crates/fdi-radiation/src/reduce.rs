@@ -560,6 +560,30 @@ impl CouplingChange {
     }
 }
 
+/// How a compact realisation was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum CompactMethod {
+    /// Balanced truncation of the block sum ([`compact`]).
+    Balanced,
+    /// The column realisation: one common denominator per motion DOF
+    /// ([`columns`](crate::columns)).
+    Columns,
+    /// Balanced truncation of the column realisation ([`compact_start`]).
+    ColumnsBalanced,
+}
+
+impl CompactMethod {
+    /// `"balanced"`, `"columns"` or `"columns+balanced"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CompactMethod::Balanced => "balanced",
+            CompactMethod::Columns => "columns",
+            CompactMethod::ColumnsBalanced => "columns+balanced",
+        }
+    }
+}
+
 /// The outcome of [`compact`].
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -575,6 +599,8 @@ pub struct Compact {
     /// Whether `C` was re-estimated ([`compact`]): the truncation alone did not meet the
     /// tolerance at this order, the least-squares output matrix on the same poles did.
     pub refitted: bool,
+    /// How the system was found.
+    pub method: CompactMethod,
     /// Hankel singular values of the scaled block sum, nonincreasing.
     pub hankel: Vec<f64>,
     /// The DOF scaling `sₖ` (module docs).
@@ -595,20 +621,161 @@ impl Compact {
     }
 }
 
+/// Whether a coupling whose own model has the R² pair `before` meets the requirement of
+/// [`CompactOptions`] with the pair `now` (`floor` `-∞` when there is none): a coupling at or
+/// above the floor stays there, one below it loses at most the tolerance; NaN fails.
+pub(crate) fn meets(before: (f64, f64), now: (f64, f64), tolerance: f64, floor: f64) -> bool {
+    let (before, now) = (before.0.min(before.1), now.0.min(now.1));
+    let need = if before >= floor { (before - tolerance).max(floor) } else { before - tolerance };
+    now >= need
+}
+
+/// Every identified coupling's before-and-after record.
+pub(crate) fn changes(targets: &[Target], after: &[(f64, f64)]) -> Vec<CouplingChange> {
+    targets
+        .iter()
+        .zip(after)
+        .map(|(t, &(a, b))| CouplingChange {
+            i: t.i,
+            k: t.k,
+            r2_a_before: t.before.0,
+            r2_b_before: t.before.1,
+            r2_a_after: a,
+            r2_b_after: b,
+        })
+        .collect()
+}
+
+/// What a compaction is judged against: the union grid of the samples the couplings were fitted
+/// to, every identified coupling's samples on it, and the DOF scaling (module docs).
+pub(crate) struct Targets {
+    /// The frequencies some coupling was fitted to, ascending, rad/s.
+    pub(crate) grid: Vec<f64>,
+    /// Every identified coupling with kept samples, in `(i, k)` order.
+    pub(crate) targets: Vec<Target>,
+    /// `sₖ` per DOF.
+    pub(crate) scaling: Vec<f64>,
+}
+
+impl Targets {
+    /// The targets of `fitted` against `data`, after the checks of [`compact`].
+    pub(crate) fn new(
+        fitted: &Fitted<'_>,
+        data: &MatrixData,
+        options: &CompactOptions,
+    ) -> Result<Targets, RadiationError> {
+        let tolerance = options.tolerance;
+        if !(tolerance.is_finite() && tolerance >= 0.0) {
+            return Err(RadiationError::Reduction { reason: "tolerance must be finite and >= 0" });
+        }
+        if options.floor.is_some_and(|f| !f.is_finite()) {
+            return Err(RadiationError::Reduction { reason: "floor must be finite" });
+        }
+        let n = fitted.matrix.n_dofs;
+        if data.omega() != fitted.omega || data.n_dofs() != n {
+            return Err(RadiationError::Reduction {
+                reason: "the data are not those of the identification",
+            });
+        }
+        let omega = data.omega();
+        // Targets: every identified coupling with its kept samples.
+        let mut used = vec![false; omega.len()];
+        let mut raw = Vec::new();
+        for c in &fitted.matrix.couplings {
+            let Some(kept) = fitted.kept(c.i, c.k) else { continue };
+            if kept.is_empty() {
+                continue;
+            }
+            kept.iter().for_each(|&f| used[f] = true);
+            let w: Vec<f64> = kept.iter().map(|&f| omega[f]).collect();
+            let added_mass: Vec<f64> = kept.iter().map(|&f| data.added_mass(c.i, c.k)[f]).collect();
+            let damping: Vec<f64> = kept.iter().map(|&f| data.damping(c.i, c.k)[f]).collect();
+            let rec = reconstruct_kernel(&c.model.kernel, c.model.a_inf, &w);
+            let before =
+                (r_squared(&added_mass, &rec.added_mass), r_squared(&damping, &rec.damping));
+            let peak = kept
+                .iter()
+                .zip(&rec.kernel)
+                .map(|(&f, kr)| {
+                    let kd = Complex64::new(
+                        data.damping(c.i, c.k)[f],
+                        omega[f] * (data.added_mass(c.i, c.k)[f] - c.model.a_inf),
+                    );
+                    kd.norm().max(kr.norm())
+                })
+                .fold(0.0f64, f64::max);
+            raw.push((c.i, c.k, c.model.a_inf, kept.to_vec(), added_mass, damping, before, peak));
+        }
+        // The union grid and each target's indices into it.
+        let grid_index: Vec<Option<usize>> = {
+            let mut next = 0;
+            used.iter()
+                .map(|&u| {
+                    u.then(|| {
+                        next += 1;
+                        next - 1
+                    })
+                })
+                .collect()
+        };
+        let grid: Vec<f64> = (0..omega.len()).filter(|&f| used[f]).map(|f| omega[f]).collect();
+        // Scaling: the diagonal peak, else the largest peak of the row and column.
+        let mut diag_peak = vec![0.0f64; n];
+        let mut cross_peak = vec![0.0f64; n];
+        for r in &raw {
+            let (i, k, peak) = (r.0, r.1, r.7);
+            if i == k {
+                diag_peak[i] = diag_peak[i].max(peak);
+            } else {
+                cross_peak[i] = cross_peak[i].max(peak);
+                cross_peak[k] = cross_peak[k].max(peak);
+            }
+        }
+        let scaling: Vec<f64> = (0..n)
+            .map(|d| {
+                let peak = if diag_peak[d] > 0.0 { diag_peak[d] } else { cross_peak[d] };
+                if peak > 0.0 && peak.is_finite() { 1.0 / peak.sqrt() } else { 1.0 }
+            })
+            .collect();
+        let targets: Vec<Target> = raw
+            .into_iter()
+            .map(|(i, k, a_inf, kept, added_mass, damping, before, _)| Target {
+                i,
+                k,
+                a_inf,
+                at: kept
+                    .iter()
+                    .map(|&f| grid_index[f].expect("a kept sample is on the grid"))
+                    .collect(),
+                added_mass,
+                damping,
+                before,
+            })
+            .collect();
+        Ok(Targets { grid, targets, scaling })
+    }
+}
+
 /// The samples one coupling is judged on.
-struct Target {
-    i: usize,
-    k: usize,
-    a_inf: f64,
+pub(crate) struct Target {
+    pub(crate) i: usize,
+    pub(crate) k: usize,
+    pub(crate) a_inf: f64,
     /// Indices into the union frequency grid.
-    at: Vec<usize>,
-    added_mass: Vec<f64>,
-    damping: Vec<f64>,
-    before: (f64, f64),
+    pub(crate) at: Vec<usize>,
+    pub(crate) added_mass: Vec<f64>,
+    pub(crate) damping: Vec<f64>,
+    /// `(R²_A, R²_B)` of the coupling's own model.
+    pub(crate) before: (f64, f64),
 }
 
 /// R² of entry `(i, k)` of `response` (on the union grid `omega`) against a target.
-fn r2_of(t: &Target, omega: &[f64], response: &[Vec<Complex64>], n: usize) -> (f64, f64) {
+pub(crate) fn r2_of(
+    t: &Target,
+    omega: &[f64],
+    response: &[Vec<Complex64>],
+    n: usize,
+) -> (f64, f64) {
     let mut a = Vec::with_capacity(t.at.len());
     let mut b = Vec::with_capacity(t.at.len());
     for &f in &t.at {
@@ -620,7 +787,7 @@ fn r2_of(t: &Target, omega: &[f64], response: &[Vec<Complex64>], n: usize) -> (f
 }
 
 /// `K(jω)` of `sys` at every frequency of `grid`, `p × m` row-major each.
-fn responses(sys: &StateSpace, modal: bool, grid: &[f64]) -> Vec<Vec<Complex64>> {
+pub(crate) fn responses(sys: &StateSpace, modal: bool, grid: &[f64]) -> Vec<Vec<Complex64>> {
     let (n, m, p) = (sys.n_states, sys.n_inputs, sys.n_outputs);
     grid.iter()
         .map(|&w| {
@@ -643,7 +810,7 @@ fn responses(sys: &StateSpace, modal: bool, grid: &[f64]) -> Vec<Vec<Complex64>>
 
 /// The denominator `r_squared` uses for `data` (its total sum of squares, or the sum of
 /// squares when the data are nearly constant); 1 when that is 0.
-fn r2_scale(data: &[f64]) -> f64 {
+pub(crate) fn r2_scale(data: &[f64]) -> f64 {
     let mean = data.iter().sum::<f64>() / data.len().max(1) as f64;
     let ss_tot: f64 = data.iter().map(|x| (x - mean) * (x - mean)).sum();
     let magnitude: f64 = data.iter().map(|x| x * x).sum();
@@ -870,109 +1037,39 @@ pub fn compact(
     options: &CompactOptions,
     accept: &dyn Fn(&StateSpace) -> bool,
 ) -> Result<Compact, RadiationError> {
-    let tolerance = options.tolerance;
-    if !(tolerance.is_finite() && tolerance >= 0.0) {
-        return Err(RadiationError::Reduction { reason: "tolerance must be finite and >= 0" });
-    }
-    if options.floor.is_some_and(|f| !f.is_finite()) {
-        return Err(RadiationError::Reduction { reason: "floor must be finite" });
-    }
-    let floor = options.floor.unwrap_or(f64::NEG_INFINITY);
+    let start = fitted.matrix.to_state_space().system;
+    compact_start(fitted, data, options, accept, &start)
+}
+
+/// [`compact`] from another realisation `start` of the same couplings (stable, block-diagonal
+/// `A` with blocks of at most [`MAX_BLOCK`] states, `D = 0`, inputs and outputs as the block
+/// sum's), e.g. the column realisation of [`columns`](crate::columns): `start` is balanced and
+/// truncated in its place, and returned (with [`Compact::reduced`] false) when no smaller order
+/// meets the requirements. The requirements are still those of [`compact`]: each coupling's
+/// `min(R²_A, R²_B)` is compared with its own model's (not with `start`'s), and
+/// [`Compact::full_states`] is the block sum's.
+///
+/// # Errors
+///
+/// As [`compact`]; [`RadiationError::Reduction`] when `start` has other dimensions.
+pub fn compact_start(
+    fitted: &Fitted<'_>,
+    data: &MatrixData,
+    options: &CompactOptions,
+    accept: &dyn Fn(&StateSpace) -> bool,
+    start: &StateSpace,
+) -> Result<Compact, RadiationError> {
+    let Targets { grid, targets, scaling } = Targets::new(fitted, data, options)?;
     let n = fitted.matrix.n_dofs;
-    if data.omega() != fitted.omega || data.n_dofs() != n {
+    if start.n_inputs != n || start.n_outputs != n {
         return Err(RadiationError::Reduction {
-            reason: "the data are not those of the identification",
+            reason: "the start realisation has other dimensions than the fit",
         });
     }
-    let omega = data.omega();
-    let full = fitted.matrix.to_state_space().system;
-    // Targets: every identified coupling with its kept samples.
-    let mut used = vec![false; omega.len()];
-    let mut raw = Vec::new();
-    for c in &fitted.matrix.couplings {
-        let Some(kept) = fitted.kept(c.i, c.k) else { continue };
-        if kept.is_empty() {
-            continue;
-        }
-        kept.iter().for_each(|&f| used[f] = true);
-        let w: Vec<f64> = kept.iter().map(|&f| omega[f]).collect();
-        let added_mass: Vec<f64> = kept.iter().map(|&f| data.added_mass(c.i, c.k)[f]).collect();
-        let damping: Vec<f64> = kept.iter().map(|&f| data.damping(c.i, c.k)[f]).collect();
-        let rec = reconstruct_kernel(&c.model.kernel, c.model.a_inf, &w);
-        let before = (r_squared(&added_mass, &rec.added_mass), r_squared(&damping, &rec.damping));
-        let peak = kept
-            .iter()
-            .zip(&rec.kernel)
-            .map(|(&f, kr)| {
-                let kd = Complex64::new(
-                    data.damping(c.i, c.k)[f],
-                    omega[f] * (data.added_mass(c.i, c.k)[f] - c.model.a_inf),
-                );
-                kd.norm().max(kr.norm())
-            })
-            .fold(0.0f64, f64::max);
-        raw.push((c.i, c.k, c.model.a_inf, kept.to_vec(), added_mass, damping, before, peak));
-    }
-    // The union grid and each target's indices into it.
-    let grid_index: Vec<Option<usize>> = {
-        let mut next = 0;
-        used.iter()
-            .map(|&u| {
-                u.then(|| {
-                    next += 1;
-                    next - 1
-                })
-            })
-            .collect()
-    };
-    let grid: Vec<f64> = (0..omega.len()).filter(|&f| used[f]).map(|f| omega[f]).collect();
-    // Scaling: the diagonal peak, else the largest peak of the row and column.
-    let mut diag_peak = vec![0.0f64; n];
-    let mut cross_peak = vec![0.0f64; n];
-    for r in &raw {
-        let (i, k, peak) = (r.0, r.1, r.7);
-        if i == k {
-            diag_peak[i] = diag_peak[i].max(peak);
-        } else {
-            cross_peak[i] = cross_peak[i].max(peak);
-            cross_peak[k] = cross_peak[k].max(peak);
-        }
-    }
-    let scaling: Vec<f64> = (0..n)
-        .map(|d| {
-            let peak = if diag_peak[d] > 0.0 { diag_peak[d] } else { cross_peak[d] };
-            if peak > 0.0 && peak.is_finite() { 1.0 / peak.sqrt() } else { 1.0 }
-        })
-        .collect();
-    let targets: Vec<Target> = raw
-        .into_iter()
-        .map(|(i, k, a_inf, kept, added_mass, damping, before, _)| Target {
-            i,
-            k,
-            a_inf,
-            at: kept
-                .iter()
-                .map(|&f| grid_index[f].expect("a kept sample is on the grid"))
-                .collect(),
-            added_mass,
-            damping,
-            before,
-        })
-        .collect();
-    let changes = |after: &[(f64, f64)]| -> Vec<CouplingChange> {
-        targets
-            .iter()
-            .zip(after)
-            .map(|(t, &(a, b))| CouplingChange {
-                i: t.i,
-                k: t.k,
-                r2_a_before: t.before.0,
-                r2_b_before: t.before.1,
-                r2_a_after: a,
-                r2_b_after: b,
-            })
-            .collect()
-    };
+    let full = start.clone();
+    let block_states: usize = fitted.matrix.couplings.iter().map(|c| c.model.order).sum();
+    let (tolerance, floor) = (options.tolerance, options.floor.unwrap_or(f64::NEG_INFINITY));
+    let changes = |after: &[(f64, f64)]| changes(&targets, after);
     let inverse: Vec<f64> = scaling.iter().map(|s| 1.0 / s).collect();
     let balanced = balance(&scaled(&full, &scaling, &scaling))?;
     let upper = balanced.rank.min(full.n_states.saturating_sub(1));
@@ -983,15 +1080,7 @@ pub fn compact(
             .iter()
             .map(|t| {
                 let r2 = r2_of(t, &grid, &response, n);
-                let (before, now) = (t.before.0.min(t.before.1), r2.0.min(r2.1));
-                // A coupling at or above the floor stays there; one below it loses at most the
-                // tolerance.
-                let need = if before >= floor {
-                    (before - tolerance).max(floor)
-                } else {
-                    before - tolerance
-                };
-                (r2, now >= need)
+                (r2, meets(t.before, r2, tolerance, floor))
             })
             .unzip()
     };
@@ -1017,9 +1106,10 @@ pub fn compact(
                  after: &[(f64, f64)],
                  refitted: bool| Compact {
         system: sys,
-        full_states: full.n_states,
+        full_states: block_states,
         reduced: true,
         refitted,
+        method: CompactMethod::Balanced,
         hankel: balanced.hankel.clone(),
         scaling: scaling.clone(),
         bound: trunc.bound,
@@ -1089,10 +1179,11 @@ pub fn compact(
     }
     let before: Vec<(f64, f64)> = targets.iter().map(|t| t.before).collect();
     Ok(Compact {
-        full_states: full.n_states,
+        full_states: block_states,
         system: full,
         reduced: false,
         refitted: false,
+        method: CompactMethod::Balanced,
         hankel: balanced.hankel.clone(),
         scaling,
         bound: 0.0,

@@ -4,6 +4,7 @@
 // equality is meant where a value must pass through unchanged (a given A∞, a kept denominator).
 #![allow(clippy::field_reassign_with_default, clippy::float_cmp)]
 
+mod columns;
 mod errors;
 mod matrix;
 mod mimo;

@@ -213,7 +213,7 @@ fn an_unstable_system_is_refused() {
 }
 
 /// Data of a 3-DOF body with the shared-pole kernel matrix and A∞ given.
-fn shared_pole_data() -> MatrixData {
+pub(super) fn shared_pole_data() -> MatrixData {
     let parts = shared_pole_matrix();
     let omega = test_grid();
     let (n, nf) = (3, omega.len());
