@@ -104,8 +104,8 @@ pub(crate) struct FitArgs {
     /// Passivity handling; `enforce` also makes the whole matrix passive [default: diagonal].
     #[arg(long, value_parser = choice::parser::<PassivityMode>())]
     pub(crate) passivity: Option<PassivityMode>,
-    /// Realise the whole matrix compactly (balanced truncation of the couplings' block sum):
-    /// kept when it has fewer states, every coupling within 0.005 of its own R² and the matrix
+    /// Realise the whole matrix compactly (balanced truncation of the couplings' block sum, or
+    /// common poles per motion DOF, or both, the fewest states): kept when it has fewer states, every coupling within 0.005 of its own R² and the matrix
     /// no less passive; written to the model file and the `.ss`.
     #[arg(long)]
     pub(crate) compact: bool,

@@ -152,6 +152,7 @@ impl ModelFile {
                     block_states: r.full_states,
                     error_bound: r.bound,
                     refitted: r.refitted,
+                    method: r.method.name().to_owned(),
                     couplings: r
                         .couplings
                         .iter()

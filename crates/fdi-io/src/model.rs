@@ -107,8 +107,17 @@ pub struct CompactFile {
     pub error_bound: f64,
     /// Whether the output matrix was re-estimated against the data on the truncated poles.
     pub refitted: bool,
+    /// How it was found: `balanced` (balanced truncation of the block sum), `columns` (one
+    /// common set of poles per motion DOF) or `columns+balanced` (balanced truncation of that);
+    /// `balanced` in files written before the column realisation.
+    #[serde(default = "balanced")]
+    pub method: String,
     /// Every coupling: R² of the compact model's entry against the coupling's samples.
     pub couplings: Vec<CompactCoupling>,
+}
+
+fn balanced() -> String {
+    "balanced".to_owned()
 }
 
 /// One coupling of a compact realisation.

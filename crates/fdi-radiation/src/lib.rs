@@ -35,6 +35,9 @@
 //! - [`reduce`]: compact realisations of the assembled system by balanced truncation
 //!   ([`pipeline::Identification::compaction`], [`reduce::compact`]), with the Hankel singular values,
 //!   the error bound and the R² of every coupling before and after.
+//! - [`columns`]: the column realisation, one common set of poles per motion DOF (each column
+//!   of the matrix fitted jointly by vector fitting and realised as one single-input block),
+//!   the second kind of compact realisation the pipeline's compact step tries.
 //! - [`survey`]: the data checks of `fdi inspect` (symmetry, negative damping, wild points) and
 //!   the solver-noise rule the pipeline's selection uses.
 //!

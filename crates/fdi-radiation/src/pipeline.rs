@@ -394,11 +394,16 @@ pub enum Note {
     },
     /// A compact realisation replaces the block sum of the couplings ([`Plan::compact`]).
     Compacted {
+        /// How it was found.
+        method: crate::reduce::CompactMethod,
+        /// The states of each candidate ([`CompactModel::candidates`]).
+        candidates: [Option<usize>; 3],
         /// States of the compact realisation.
         states: usize,
         /// States of the block sum.
         block_states: usize,
-        /// The balanced-truncation bound `2Σσ` on the scaled error ([`crate::reduce`]).
+        /// The balanced-truncation bound `2Σσ` on the scaled error ([`crate::reduce`]); 0 for
+        /// the column realisation, which has none.
         bound: f64,
         /// The coupling whose `min(R²_A, R²_B)` dropped most, before and after.
         largest_loss: Option<((usize, usize), f64, f64)>,

@@ -104,10 +104,27 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
                 "the whole matrix was made {level}: its smallest eigenvalue was {worst_before:.3e} of the diagonal damping peaks{loss}"
             )
         }
-        Note::Compacted { states, block_states, bound, largest_loss } => {
+        Note::Compacted { method, candidates, states, block_states, bound, largest_loss } => {
+            use fdi_radiation::reduce::CompactMethod as M;
             let loss = loss_text(*largest_loss);
+            let how = match method {
+                M::Columns => "a common set of poles per motion DOF".to_owned(),
+                M::ColumnsBalanced => format!(
+                    "balanced truncation of the common poles per motion DOF, error bound {bound:.2e} of the diagonal peaks"
+                ),
+                _ => format!("balanced truncation, error bound {bound:.2e} of the diagonal peaks"),
+            };
+            let tried: Vec<String> = ["balanced", "columns", "columns+balanced"]
+                .iter()
+                .zip(candidates)
+                .map(|(name, c)| match c {
+                    Some(n) => format!("{name} {n}"),
+                    None => format!("{name} -"),
+                })
+                .collect();
             format!(
-                "compact realisation: {states} states instead of {block_states} (balanced truncation, error bound {bound:.2e} of the diagonal peaks){loss}; the model file and the .ss hold it"
+                "compact realisation: {states} states instead of {block_states} ({how}; states of the candidates: {}){loss}; the model file and the .ss hold it",
+                tried.join(", ")
             )
         }
         Note::CompactRejected { block_states, reason } => {

@@ -1,11 +1,15 @@
-//! The compact-realisation step of [`run`](super::run): balanced truncation of the block sum
-//! ([`crate::reduce`]), kept only when it is smaller, as accurate (each coupling within
-//! [`reduce::DEFAULT_TOLERANCE`] of its own model, and at the R² threshold where its own model
-//! is), and no less passive than the block sum.
+//! The compact-realisation step of [`run`](super::run). Three candidates: balanced truncation
+//! of the block sum ([`crate::reduce`]), the column realisation (one common set of poles per
+//! motion DOF, [`crate::columns`]) and balanced truncation of the column realisation
+//! ([`reduce::compact_start`]). Each is kept only when it is smaller, as accurate (each coupling
+//! within [`reduce::DEFAULT_TOLERANCE`] of its own model, and at the R² threshold where its own
+//! model is), and no less passive than the block sum; the accepted one with the fewest states
+//! is used (the earlier in that order on a tie) and [`reduce::Compact::method`] says which.
 
 use super::{Identification, Note};
+use crate::columns::{self, Column};
 use crate::mimo::{self, MimoTest};
-use crate::reduce::{self, CompactOptions};
+use crate::reduce::{self, CompactMethod, CompactOptions};
 use crate::{MatrixData, PassivityMode, RadiationError};
 
 /// How much more negative (relatively) the compact model's smallest eigenvalue may be than the
@@ -22,6 +26,12 @@ pub struct CompactModel {
     /// The exact whole-matrix test of the compact system, on the DOFs and scales of the block
     /// sum's ([`Identification::whole_matrix`]); `None` when that has none.
     pub test: Option<MimoTest>,
+    /// The columns of the column realisation when the system is one or its balanced truncation
+    /// ([`CompactMethod::Columns`], [`CompactMethod::ColumnsBalanced`]); empty otherwise.
+    pub columns: Vec<Column>,
+    /// The states of each candidate tried: balanced truncation of the block sum, the column
+    /// realisation, its balanced truncation (`None`: not found, refused or not smaller).
+    pub candidates: [Option<usize>; 3],
 }
 
 /// Why a compact realisation was not used.
@@ -102,6 +112,8 @@ pub(super) fn run(
                 .min_by(|a, b| (a.after() - a.before()).total_cmp(&(b.after() - b.before())))
                 .map(|c| ((c.i, c.k), c.before(), c.after()));
             notes.push(Note::Compacted {
+                method: model.reduction.method,
+                candidates: model.candidates,
                 states: model.reduction.states(),
                 block_states: model.reduction.full_states,
                 bound: model.reduction.bound,
@@ -179,15 +191,41 @@ fn compact(
         }
         true
     };
-    let reduction =
-        id.compaction_accepting(data, &options, &accept).map_err(|_| CompactRejection::Failed)?;
-    if !reduction.reduced {
-        return Err(refused.get().unwrap_or(CompactRejection::NotSmaller));
+    let thinned = data.thinned(super::MAX_FIT_FREQUENCIES);
+    let data = thinned.as_ref().unwrap_or(data);
+    let fitted = id.fitted();
+    let balanced =
+        reduce::compact(&fitted, data, &options, &accept).map_err(|_| CompactRejection::Failed)?;
+    let column = columns::columns(&fitted, data, &options, &accept).ok().flatten();
+    let column_balanced = column.as_ref().and_then(|c| {
+        let mut out =
+            reduce::compact_start(&fitted, data, &options, &accept, &c.compact.system).ok()?;
+        out.method = CompactMethod::ColumnsBalanced;
+        out.reduced.then_some(out)
+    });
+    let candidates = [
+        balanced.reduced.then(|| balanced.states()),
+        column.as_ref().map(|c| c.compact.states()),
+        column_balanced.as_ref().map(reduce::Compact::states),
+    ];
+    let mut best: Option<reduce::Compact> = balanced.reduced.then_some(balanced);
+    for candidate in [column.as_ref().map(|c| c.compact.clone()), column_balanced] {
+        let Some(candidate) = candidate else { continue };
+        if best.as_ref().is_none_or(|b| candidate.states() < b.states()) {
+            best = Some(candidate);
+        }
     }
+    let Some(reduction) = best else {
+        return Err(refused.get().unwrap_or(CompactRejection::NotSmaller));
+    };
+    let columns = match reduction.method {
+        CompactMethod::Balanced => Vec::new(),
+        _ => column.map(|c| c.columns).unwrap_or_default(),
+    };
     let test = match &id.whole_matrix {
         Some(w) => mimo::test_system(&reduction.system, &w.test().dofs, &w.scale)
             .map_err(|_| CompactRejection::Failed)?,
         None => None,
     };
-    Ok(CompactModel { reduction, test })
+    Ok(CompactModel { reduction, test, columns, candidates })
 }
