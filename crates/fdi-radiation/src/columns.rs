@@ -514,14 +514,16 @@ pub fn fit_column(outputs: &[ColumnOutput], order: usize) -> Result<ColumnFit, R
     let omega0 = union[union.len() - 1];
     let band = Band::new(&union);
     let mut poles = constrain(&start(order, union[0] / omega0, 1.0), omega0, &band);
-    let mut best: Option<(f64, Vec<Complex64>, Vec<Vec<f64>>, usize)> = None;
+    // The best iterate: weighted cost, poles (scaled), residue coordinates per output.
+    type Iterate = (f64, Vec<Complex64>, Vec<Vec<f64>>);
+    let mut best: Option<Iterate> = None;
     let mut iterations = 0;
     for it in 0..=MAX_ITERATIONS {
         let rows = Rows::new(outputs, &poles, omega0);
-        if let Some((x, cost)) = fit_residues(outputs, &poles, &rows) {
-            if best.as_ref().is_none_or(|b| cost < b.0) {
-                best = Some((cost, poles.clone(), x, it));
-            }
+        if let Some((x, cost)) = fit_residues(outputs, &poles, &rows)
+            && best.as_ref().is_none_or(|b| cost < b.0)
+        {
+            best = Some((cost, poles.clone(), x));
         }
         if it == MAX_ITERATIONS {
             break;
@@ -536,7 +538,7 @@ pub fn fit_column(outputs: &[ColumnOutput], order: usize) -> Result<ColumnFit, R
             break;
         }
     }
-    let (_, poles, x, _) =
+    let (_, poles, x) =
         best.ok_or(RadiationError::Reduction { reason: "the column fit did not give a model" })?;
     let residues = x.iter().map(|x| residues_of(&poles, x)).collect();
     Ok(ColumnFit {
@@ -700,7 +702,9 @@ pub fn columns(
     let mut current: Vec<Option<ColumnFit>> = ks.par_iter().map(|&k| fit_from(k, 2)).collect();
     for round in 0..3 {
         // Assemble.
-        let mut parts: Vec<(usize, Vec<f64>, Vec<f64>, Vec<f64>, usize)> = Vec::new();
+        // Per column: k, then its block's A (m × m), B (m), C (n × m) and m.
+        type Part = (usize, Vec<f64>, Vec<f64>, Vec<f64>, usize);
+        let mut parts: Vec<Part> = Vec::new();
         let mut cols = Vec::new();
         for (&k, fit) in ks.iter().zip(&current) {
             let (ts, _) = column_outputs(k);
