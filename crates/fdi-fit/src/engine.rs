@@ -8,6 +8,8 @@
 // Index loops here mirror the sums of the equations (row l, power k); iterator chains over
 // several parallel arrays would hide them.
 #![allow(clippy::needless_range_loop)]
+use std::cell::{Cell, RefCell};
+
 use num_complex::Complex64;
 
 use crate::{
@@ -154,9 +156,12 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
     };
     // A denominator without its own numerator (a shortened step) is judged with the
     // output-error-optimal numerator for it.
-    let judge = |q: Polynomial| -> Result<Candidate, FitError> {
-        let p = ctx.numerator_for(&q, m, z).ok_or(FitError::Breakdown { iteration: 0 })?;
-        Ok(ctx.candidate(q, p))
+    // (Its values at the samples go to `judge_qv`.)
+    let mut judge_qv = Vec::with_capacity(ctx.len());
+    let judge = |q: Polynomial, qv: &mut Vec<Complex64>| -> Result<Candidate, FitError> {
+        ctx.q_values_into(&q, qv);
+        let p = ctx.numerator_with(qv, m, z).ok_or(FitError::Breakdown { iteration: 0 })?;
+        Ok(ctx.candidate_with(q, qv, p))
     };
     // What may be returned: the iterate itself if stable (or if stability is not enforced), else
     // its reflection with a refitted numerator. The SK trajectory itself is not reflected:
@@ -178,6 +183,7 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
     let mut lowest: Option<f64> = None;
     let mut trajectory: Vec<Candidate> = Vec::new();
     let mut misses = 0;
+    let mut qv = Vec::with_capacity(ctx.len());
     for it in 1..=sk_iterations {
         let sol =
             ctx.linear_step(n, m, z, &weights).ok_or(FitError::Breakdown { iteration: it })?;
@@ -187,12 +193,12 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         // Each iterate is judged by its true output error with the output-error-optimal
         // numerator for its denominator: SK's own numerator carries the linearisation's bias,
         // and judging by it lets the iteration wander off under noise.
-        let qv = ctx.q_values(&sol.q);
+        ctx.q_values_into(&sol.q, &mut qv);
         let mut cand = match ctx.numerator_with(&qv, m, z) {
-            Some(p) => ctx.candidate_with(sol.q.clone(), &qv, p),
-            None => ctx.candidate_with(sol.q.clone(), &qv, sol.p),
+            Some(p) => ctx.candidate_with(sol.q, &qv, p),
+            None => ctx.candidate_with(sol.q, &qv, sol.p),
         };
-        let mut cand_qv = Some(qv);
+        let mut cand_qv = true;
         if let (Some(prev), Some(low)) = (trajectory.last(), lowest)
             && !floor(&cand, low)
         {
@@ -201,12 +207,18 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
             // denominator; if it does not help either, go on with the plain step. (Quarter and
             // eighth steps as well helped in under 1 % of the cases on real data, at the cost
             // of two more numerator solves each time.)
-            let (q0, q1) = (prev.q.padded(n + 1), sol.q.padded(n + 1));
-            let half: Vec<f64> = q0.iter().zip(&q1).map(|(a, b)| a + 0.5 * (b - a)).collect();
-            let c = judge(Polynomial::new(half))?;
+            let (q0, q1) = (prev.q.coeffs(), cand.q.coeffs());
+            let coeff = |c: &[f64], k: usize| c.get(k).copied().unwrap_or(0.0);
+            let half: Vec<f64> = (0..=n)
+                .map(|k| {
+                    let (a, b) = (coeff(q0, k), coeff(q1, k));
+                    a + 0.5 * (b - a)
+                })
+                .collect();
+            let c = judge(Polynomial::new(half), &mut judge_qv)?;
             if c.cost < low {
                 cand = c;
-                cand_qv = None;
+                cand_qv = false;
             }
         }
         // Progress means a decrease of the output error by more than 1e-8 relative; three
@@ -216,7 +228,11 @@ fn sk_run(ctx: &Ctx, options: &FitOptions, init: &[Complex64]) -> Result<SkRun, 
         let stationary = lowest.is_some_and(|l| (cand.cost - l).abs() <= 1e-6 * l);
         history.push(cand.cost.sqrt());
         let change = trajectory.last().map(|c| rel_change(c.q.coeffs(), cand.q.coeffs()));
-        weights = cand_qv.unwrap_or_else(|| ctx.q_values(&cand.q));
+        if cand_qv {
+            std::mem::swap(&mut weights, &mut qv);
+        } else {
+            std::mem::swap(&mut weights, &mut judge_qv);
+        }
         if lower {
             lowest = Some(cand.cost);
         }
@@ -369,6 +385,31 @@ struct Ctx {
     by_degree: Vec<Vec<Complex64>>,
     /// `Σ wₗ |H̃ₗ|²`, the normalisation of the relative cost.
     norm: f64,
+    /// The buffers of the iterations, borrowed by one method at a time.
+    work: RefCell<Work>,
+}
+
+/// The reusable buffers of one fit: the least-squares workspace and the per-sample factors of
+/// the linearised systems. A thread keeps the buffers of its last fit ([`SPARE`]) for the next,
+/// so that the fits of successive orders and couplings allocate none of them again.
+#[derive(Default)]
+struct Work {
+    ls: lstsq::Workspace,
+    inv_q: Vec<Complex64>,
+    inv: Vec<Complex64>,
+    hl: Vec<Complex64>,
+}
+
+thread_local! {
+    /// The buffers of the last fit that ended on this thread.
+    static SPARE: Cell<Option<Work>> = const { Cell::new(None) };
+}
+
+impl Drop for Ctx {
+    fn drop(&mut self) {
+        let work = std::mem::take(self.work.get_mut());
+        SPARE.with(|spare| spare.set(Some(work)));
+    }
 }
 
 impl Ctx {
@@ -396,7 +437,8 @@ impl Ctx {
         let by_degree: Vec<Vec<Complex64>> =
             (0..=max_degree).map(|k| powers.iter().map(|p| p[k]).collect()).collect();
         let norm = if norm > 0.0 { norm } else { 1.0 };
-        Ctx { w0, h0, s, h, sqrt_w, powers, by_degree, norm }
+        let work = RefCell::new(SPARE.with(Cell::take).unwrap_or_default());
+        Ctx { w0, h0, s, h, sqrt_w, powers, by_degree, norm, work }
     }
 
     fn len(&self) -> usize {
@@ -489,55 +531,72 @@ impl Ctx {
         let cols = n + 1 + np;
         let len = self.len();
         let rows = 2 * len + 1;
+        let mut work = self.work.borrow_mut();
+        let Work { ls, inv_q, inv, hl, .. } = &mut *work;
         // Per sample: 1/Q₋₁, w/Q₋₁ and w H/Q₋₁.
-        let inv_q: Vec<Complex64> = qprev.iter().map(|q| 1.0 / q).collect();
-        let inv: Vec<Complex64> = inv_q.iter().zip(&self.sqrt_w).map(|(q, w)| q * w).collect();
-        let hl: Vec<Complex64> = self.h.iter().zip(&inv).map(|(h, i)| h * i).collect();
+        inv_q.clear();
+        inv_q.extend(qprev.iter().map(|q| 1.0 / q));
+        inv.clear();
+        inv.extend(inv_q.iter().zip(&self.sqrt_w).map(|(q, w)| q * w));
+        hl.clear();
+        hl.extend(self.h.iter().zip(inv.iter()).map(|(h, i)| h * i));
         let scale: f64 = hl.iter().fold(0.0, |acc, h| acc + h.norm_sqr());
         // The relaxation row, weighted like the data rows: ‖w H/Q₋₁‖ / L.
         let beta = scale.sqrt() / len as f64;
         // Column by column (the matrix is column-major), every entry written once.
-        let mut data = Vec::with_capacity(rows * cols);
-        for column in &self.by_degree[..=n] {
+        let (a, b) = ls.system(rows, cols);
+        let mut out = a.chunks_exact_mut(rows);
+        for (column, col) in self.by_degree[..=n].iter().zip(&mut out) {
             // Σₗ s̃ₗᵏ/Q₋₁(s̃ₗ), the column's entry in the relaxation row.
             let mut mean = 0.0;
-            for ((pw, iq), h) in column.iter().zip(&inv_q).zip(&hl) {
+            for (((pw, iq), h), pair) in
+                column.iter().zip(inv_q.iter()).zip(hl.iter()).zip(col.chunks_exact_mut(2))
+            {
                 mean += (pw * iq).re;
                 let v = h * pw;
-                data.extend([v.re, v.im]);
+                (pair[0], pair[1]) = (v.re, v.im);
             }
-            data.push(beta * mean / len as f64);
+            col[rows - 1] = beta * mean / len as f64;
         }
-        for column in &self.by_degree[z..z + np] {
-            for (pw, i) in column.iter().zip(&inv) {
+        for (column, col) in self.by_degree[z..z + np].iter().zip(out) {
+            for ((pw, i), pair) in column.iter().zip(inv.iter()).zip(col.chunks_exact_mut(2)) {
                 let v = -pw * i;
-                data.extend([v.re, v.im]);
+                (pair[0], pair[1]) = (v.re, v.im);
             }
-            data.push(0.0);
+            col[rows - 1] = 0.0;
         }
-        let a = lstsq::Dense::from_col_major(rows, cols, data);
-        let mut b = vec![0.0; rows];
+        b.fill(0.0);
         b[2 * len] = beta;
-        let sol = lstsq::solve(a, &b)?;
-        let lead = sol.x[n];
-        let qmax = sol.x[..=n].iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
+        let (condition, rank) = ls.solve()?;
+        let x = ls.x();
+        let lead = x[n];
+        let qmax = x[..=n].iter().fold(0.0f64, |acc, v| acc.max(v.abs()));
         if lead.is_nan() || lead.abs() <= 1e-10 * qmax {
             return None;
         }
-        let q: Vec<f64> = sol.x[..=n].iter().map(|v| v / lead).collect();
-        let mut p = vec![0.0; z];
-        p.extend(sol.x[n + 1..].iter().map(|v| v / lead));
+        let q: Vec<f64> = x[..=n].iter().map(|v| v / lead).collect();
+        let mut p = Vec::with_capacity(z + np);
+        p.resize(z, 0.0);
+        p.extend(x[n + 1..].iter().map(|v| v / lead));
         Some(LinearSolution {
             q: Polynomial::new(q),
             p: Polynomial::new(p),
-            condition: sol.condition,
-            rank_deficient: sol.rank < cols,
+            condition,
+            rank_deficient: rank < cols,
         })
     }
 
     /// `Q̃(s̃ₗ)` at every sample.
     fn q_values(&self, q: &Polynomial) -> Vec<Complex64> {
-        self.s.iter().map(|s| q.eval_jw(s.im)).collect()
+        let mut v = Vec::with_capacity(self.len());
+        self.q_values_into(q, &mut v);
+        v
+    }
+
+    /// As [`Ctx::q_values`], into `out` (its previous contents replaced).
+    fn q_values_into(&self, q: &Polynomial, out: &mut Vec<Complex64>) {
+        out.clear();
+        out.extend(self.s.iter().map(|s| q.eval_jw(s.im)));
     }
 
     /// Output-error least-squares numerator for a fixed scaled denominator.
@@ -548,26 +607,28 @@ impl Ctx {
     /// As [`Ctx::numerator_for`], given the denominator's values `qv` at the samples.
     fn numerator_with(&self, qv: &[Complex64], m: usize, z: usize) -> Option<Polynomial> {
         let np = m + 1 - z;
-        let rows = 2 * self.len();
-        let inv_q: Vec<Complex64> =
-            self.sqrt_w.iter().zip(qv).map(|(&w, q)| Complex64::new(w, 0.0) / q).collect();
+        let len = self.len();
+        let rows = 2 * len;
+        let mut work = self.work.borrow_mut();
+        let Work { ls, inv_q, .. } = &mut *work;
+        inv_q.clear();
+        inv_q.extend(self.sqrt_w.iter().zip(qv).map(|(&w, q)| Complex64::new(w, 0.0) / q));
         // Column by column (the matrix is column-major), every entry written once.
-        let mut data = Vec::with_capacity(rows * np);
-        for column in &self.by_degree[z..z + np] {
-            for (pw, iq) in column.iter().zip(&inv_q) {
+        let (a, b) = ls.system(rows, np);
+        for (column, out) in self.by_degree[z..z + np].iter().zip(a.chunks_exact_mut(rows)) {
+            for ((pw, iq), pair) in column.iter().zip(inv_q.iter()).zip(out.chunks_exact_mut(2)) {
                 let v = pw * iq;
-                data.extend([v.re, v.im]);
+                (pair[0], pair[1]) = (v.re, v.im);
             }
         }
-        let a = lstsq::Dense::from_col_major(rows, np, data);
-        let mut b = Vec::with_capacity(rows);
-        for (h, w) in self.h.iter().zip(&self.sqrt_w) {
+        for ((h, w), pair) in self.h.iter().zip(&self.sqrt_w).zip(b.chunks_exact_mut(2)) {
             let r = h * w;
-            b.extend([r.re, r.im]);
+            (pair[0], pair[1]) = (r.re, r.im);
         }
-        let sol = lstsq::solve(a, &b)?;
-        let mut p = vec![0.0; z];
-        p.extend_from_slice(&sol.x);
+        ls.solve()?;
+        let mut p = Vec::with_capacity(z + np);
+        p.resize(z, 0.0);
+        p.extend_from_slice(ls.x());
         Some(Polynomial::new(p))
     }
 
@@ -584,7 +645,14 @@ impl Ctx {
 
     /// `Σ wₗ |H̃ₗ - P̃/Q̃|² / Σ wₗ |H̃ₗ|²` (infinite if the model is not finite on the samples).
     fn cost(&self, q: &Polynomial, p: &Polynomial) -> f64 {
-        self.cost_with(&self.q_values(q), p)
+        // As `cost_with` with the values of `q` computed on the way (no buffer).
+        let mut acc = 0.0;
+        for l in 0..self.len() {
+            let e = self.h[l] - p.eval_jw(self.s[l].im) / q.eval_jw(self.s[l].im);
+            acc += self.sqrt_w[l] * self.sqrt_w[l] * e.norm_sqr();
+        }
+        let c = acc / self.norm;
+        if c.is_finite() { c } else { f64::INFINITY }
     }
 
     /// As [`Ctx::cost`], given the denominator's values `qv` at the samples.
@@ -623,10 +691,13 @@ impl Ctx {
         let mut cur = start;
         let mut lambda: f64 = 1e-3;
         let mut steps = 0;
+        // Every entry of the Jacobian and the residual is rewritten each iteration.
+        let mut jac = lstsq::Dense::zeros(rows, cols);
+        let mut rhs = vec![0.0; rows];
+        let mut factored = lstsq::Factored::default();
+        let mut damped = lstsq::Workspace::new();
         for _ in 0..o.refine_iterations {
             // Residual r = √w (H̃ - P̃/Q̃); ∂r/∂p̃ₖ = -√w s̃^(k+z)/Q̃; ∂r/∂q̃ₖ = √w P̃ s̃ᵏ/Q̃².
-            let mut jac = lstsq::Dense::zeros(rows, cols);
-            let mut rhs = vec![0.0; rows];
             for l in 0..self.len() {
                 let sw = self.sqrt_w[l];
                 let qv = cur.q.eval_jw(self.s[l].im);
@@ -648,10 +719,10 @@ impl Ctx {
                 }
             }
             // One factorisation serves every trial λ (damping scaled by the column norms).
-            let factored = lstsq::Factored::new(jac, &rhs);
+            factored.refactor(&mut jac, &rhs);
             let mut improved = false;
             while lambda < 1e12 {
-                let Some(dx) = factored.solve_damped(lambda) else { break };
+                let Some(dx) = factored.solve_damped_in(lambda, &mut damped) else { break };
                 let mut q = cur.q.padded(n + 1);
                 for (qk, dk) in q.iter_mut().zip(&dx[..n]) {
                     *qk += dk;

@@ -11,6 +11,8 @@
 //! cannot overflow, and the simple algorithm is backward stable as usual. faer keeps the hard
 //! part: the SVD for rank-deficient systems and every eigenvalue problem.
 
+use std::cell::RefCell;
+
 use faer::Mat;
 
 /// Condition estimate beyond which the QR solution is replaced by the minimum-norm truncated-SVD
@@ -85,33 +87,153 @@ pub struct Solution {
 /// `A` and `R` have the same singular values and right singular vectors, and the least-squares
 /// problem reduces to `R x ≈ (Qᵀ b)₁..cols`. Householder QR is backward stable, so this loses
 /// nothing against an SVD of `A`, and it is much cheaper.
-pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
+pub fn solve(mut a: Dense, b: &[f64]) -> Option<Solution> {
     let (rows, cols) = (a.rows, a.cols);
-    let Householder { a, rhs, scale, diag } = factorise(a, b);
+    let mut rhs = b.to_vec();
+    let mut scale = vec![1.0; cols];
+    let mut diag = vec![0.0; cols];
+    let mut x = vec![0.0; cols];
+    let (condition, rank) =
+        solve_slices(&mut a.data, rows, cols, &mut rhs, &mut scale, &mut diag, &mut x)?;
+    Some(Solution { x, condition, rank })
+}
+
+/// Reusable buffers for [`solve`]'s problems: an iteration that solves a least-squares problem
+/// every step assembles it in [`Workspace::system`] and solves it with [`Workspace::solve`], with
+/// no allocation once the buffers have grown to the largest size seen. The results are those
+/// of [`solve`], bit for bit.
+#[derive(Debug, Clone, Default)]
+pub struct Workspace {
+    rows: usize,
+    cols: usize,
+    a: Vec<f64>,
+    rhs: Vec<f64>,
+    scale: Vec<f64>,
+    diag: Vec<f64>,
+    x: Vec<f64>,
+}
+
+impl Workspace {
+    /// An empty workspace; buffers grow on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The matrix (column-major, column `j` at `j * rows..(j + 1) * rows`) and the right-hand
+    /// side of a `rows × cols` problem, to be filled by the caller: every entry must be written,
+    /// the buffers keep whatever the previous problem left in them.
+    pub fn system(&mut self, rows: usize, cols: usize) -> (&mut [f64], &mut [f64]) {
+        self.rows = rows;
+        self.cols = cols;
+        self.a.resize(rows * cols, 0.0);
+        self.rhs.resize(rows, 0.0);
+        (&mut self.a[..rows * cols], &mut self.rhs[..rows])
+    }
+
+    /// Solves the problem last set up by [`Workspace::system`] as [`solve`] does (the matrix and
+    /// right-hand side are overwritten); returns `(condition, rank)`, the minimiser in
+    /// [`Workspace::x`], or `None` if non-finite values appear.
+    pub fn solve(&mut self) -> Option<(f64, usize)> {
+        let (rows, cols) = (self.rows, self.cols);
+        self.scale.clear();
+        self.scale.resize(cols, 1.0);
+        self.diag.clear();
+        self.diag.resize(cols, 0.0);
+        self.x.clear();
+        self.x.resize(cols, 0.0);
+        solve_slices(
+            &mut self.a[..rows * cols],
+            rows,
+            cols,
+            &mut self.rhs[..rows],
+            &mut self.scale,
+            &mut self.diag,
+            &mut self.x,
+        )
+    }
+
+    /// The minimiser found by the last [`Workspace::solve`].
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+}
+
+/// Sizes of solve counted separately by [`take_solve_counts`]; further sizes share the last slot.
+const COUNTED_SIZES: usize = 16;
+
+thread_local! {
+    /// `(rows, cols, count)` of the solves on this thread since the last [`take_solve_counts`].
+    static SOLVES: RefCell<[(usize, usize, u64); COUNTED_SIZES]> =
+        const { RefCell::new([(0, 0, 0); COUNTED_SIZES]) };
+}
+
+/// Counts one solve of size `rows × cols`.
+fn count_solve(rows: usize, cols: usize) {
+    SOLVES.with_borrow_mut(|counts| {
+        let slot = counts
+            .iter()
+            .position(|&(r, c, n)| n == 0 || (r, c) == (rows, cols))
+            .unwrap_or(COUNTED_SIZES - 1);
+        let entry = &mut counts[slot];
+        if entry.2 == 0 {
+            *entry = (rows, cols, 0);
+        }
+        entry.2 += 1;
+    });
+}
+
+/// The least-squares solves (QR factorisations: [`solve`], [`Workspace::solve`],
+/// [`Factored::refactor`] and each damped solve) this thread has done since the last call, as
+/// `(rows, cols, count)` in order of first appearance, and resets the count. For benchmarks
+/// that compare a fit with the cost of its solves; more than 16 distinct sizes are lumped
+/// into the 16th.
+pub fn take_solve_counts() -> Vec<(usize, usize, u64)> {
+    SOLVES.with_borrow_mut(|counts| {
+        let taken = counts.iter().copied().filter(|c| c.2 > 0).collect();
+        *counts = [(0, 0, 0); COUNTED_SIZES];
+        taken
+    })
+}
+
+/// [`solve`] on caller-owned buffers: `a` (column-major `rows × cols`) and `rhs` are
+/// overwritten, `scale` must hold ones and `diag` and `x` zeros (`cols` entries each); the
+/// minimiser goes to `x`. Returns `(condition, rank)`.
+fn solve_slices(
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    rhs: &mut [f64],
+    scale: &mut [f64],
+    diag: &mut [f64],
+    x: &mut [f64],
+) -> Option<(f64, usize)> {
+    count_solve(rows, cols);
+    factorise_slices(a, rows, cols, rhs, scale, diag);
     let (mut dmax, mut dmin) = (0.0f64, f64::INFINITY);
-    for d in &diag {
+    for d in diag.iter() {
         dmax = dmax.max(d.abs());
         dmin = dmin.min(d.abs());
     }
     let estimate = if dmin > 0.0 { dmax / dmin } else { f64::INFINITY };
     if estimate.is_finite() && estimate <= QR_CONDITION_LIMIT {
         // Back substitution R x = Qᵀ b; R's strict upper part is in `a`, its diagonal in `diag`.
-        let mut x = vec![0.0; cols];
         for j in (0..cols).rev() {
             let mut acc = rhs[j];
             for (k, xk) in x.iter().enumerate().skip(j + 1) {
-                acc -= a.data[k * rows + j] * xk;
+                acc -= a[k * rows + j] * xk;
             }
             x[j] = acc / diag[j];
         }
-        for (xj, s) in x.iter_mut().zip(&scale) {
+        for (xj, s) in x.iter_mut().zip(scale.iter()) {
             *xj *= s;
         }
         if x.iter().all(|v| v.is_finite()) {
-            return Some(Solution { x, condition: estimate, rank: cols });
+            return Some((estimate, cols));
         }
     }
-    svd_solve(&a, &diag, &rhs[..cols], &scale)
+    let sol = svd_solve(a, rows, cols, diag, &rhs[..cols], scale)?;
+    x.copy_from_slice(&sol.x);
+    Some((sol.condition, sol.rank))
 }
 
 /// The QR factorisation of a column-equilibrated tall matrix `A` with `Qᵀ b`, kept to solve the
@@ -119,15 +241,17 @@ pub fn solve(a: Dense, b: &[f64]) -> Option<Solution> {
 /// holds the column norms of `A` (Marquardt's scaling). Each damped solve is a small
 /// `2n × n` least-squares problem `[R; √λ I] y ≈ [Qᵀb; 0]` in the equilibrated variables
 /// `y = D x`, instead of a new factorisation of the tall matrix.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Factored {
     cols: usize,
     /// `R`, upper triangular, column-major `cols × cols`.
     r: Vec<f64>,
-    /// The first `cols` entries of `Qᵀ b`.
+    /// `Qᵀ b`; its first `cols` entries are the ones the damped solves use.
     c: Vec<f64>,
     /// `1 / ‖A_j‖` (1 for a zero column).
     scale: Vec<f64>,
+    /// `R`'s diagonal during the factorisation.
+    diag: Vec<f64>,
 }
 
 impl Factored {
@@ -139,73 +263,86 @@ impl Factored {
     /// As [`Factored::new`], factorising `a` in place: its entries are overwritten (with the
     /// reflectors), so that an iteration that rebuilds its matrix every step needs no copy.
     pub fn new_in_place(a: &mut Dense, b: &[f64]) -> Self {
+        let mut f = Factored::default();
+        f.refactor(a, b);
+        f
+    }
+
+    /// As [`Factored::new_in_place`], into `self`'s buffers: an iteration that factorises a new
+    /// Jacobian every step keeps one `Factored` and allocates nothing once it has grown.
+    pub fn refactor(&mut self, a: &mut Dense, b: &[f64]) {
         let (rows, cols) = (a.rows, a.cols);
-        let (mut rhs, scale, diag) = factorise_in_place(a, b);
-        let mut r = vec![0.0; cols * cols];
+        debug_assert!(rows >= cols && b.len() == rows);
+        self.cols = cols;
+        self.c.clear();
+        self.c.extend_from_slice(b);
+        self.scale.clear();
+        self.scale.resize(cols, 1.0);
+        self.diag.clear();
+        self.diag.resize(cols, 0.0);
+        count_solve(rows, cols);
+        factorise_slices(&mut a.data, rows, cols, &mut self.c, &mut self.scale, &mut self.diag);
+        self.r.clear();
+        self.r.resize(cols * cols, 0.0);
         for j in 0..cols {
             for i in 0..j {
-                r[j * cols + i] = a.data[j * rows + i];
+                self.r[j * cols + i] = a.data[j * rows + i];
             }
-            r[j * cols + j] = diag[j];
+            self.r[j * cols + j] = self.diag[j];
         }
-        rhs.truncate(cols);
-        Factored { cols, r, c: rhs, scale }
+        self.c.truncate(cols);
     }
 
     /// Minimiser of `‖A x − b‖² + λ ‖D x‖²` (`λ ≥ 0`), or `None` if non-finite values appear.
     pub fn solve_damped(&self, lambda: f64) -> Option<Vec<f64>> {
+        let mut ws = Workspace::new();
+        self.solve_damped_in(lambda, &mut ws).map(<[f64]>::to_vec)
+    }
+
+    /// As [`Factored::solve_damped`], in the buffers of `ws` (the result borrows them).
+    pub fn solve_damped_in<'w>(&self, lambda: f64, ws: &'w mut Workspace) -> Option<&'w [f64]> {
         let n = self.cols;
-        let mut m = Dense::zeros(2 * n, n);
+        let (m, rhs) = ws.system(2 * n, n);
+        m.fill(0.0);
         for j in 0..n {
-            for i in 0..=j {
-                m.set(i, j, self.r[j * n + i]);
-            }
-            m.set(n + j, j, lambda.sqrt());
+            let col = &mut m[j * 2 * n..(j + 1) * 2 * n];
+            col[..=j].copy_from_slice(&self.r[j * n..j * n + j + 1]);
+            col[n + j] = lambda.sqrt();
         }
-        let mut rhs = vec![0.0; 2 * n];
         rhs[..n].copy_from_slice(&self.c);
-        let mut y = solve(m, &rhs)?.x;
-        for (yj, s) in y.iter_mut().zip(&self.scale) {
+        rhs[n..].fill(0.0);
+        ws.solve()?;
+        for (yj, s) in ws.x.iter_mut().zip(&self.scale) {
             *yj *= s;
         }
-        Some(y)
+        Some(&ws.x)
     }
 }
 
-/// A column-equilibrated Householder QR in place: `a` holds the reflectors below the diagonal
-/// and `R`'s strict upper part above it, `diag` `R`'s diagonal, `rhs` `Qᵀ b`, `scale` the
-/// column scaling `1 / ‖A_j‖`.
-struct Householder {
-    a: Dense,
-    rhs: Vec<f64>,
-    scale: Vec<f64>,
-    diag: Vec<f64>,
-}
-
-/// Equilibrates and factorises `a` (rows ≥ cols), applying the reflections to `b`.
-fn factorise(mut a: Dense, b: &[f64]) -> Householder {
-    let (rhs, scale, diag) = factorise_in_place(&mut a, b);
-    Householder { a, rhs, scale, diag }
-}
-
-/// [`factorise`] in place: `a` receives the reflectors and `R`'s strict upper part; returns
-/// `(Qᵀ b, scale, diag)`.
-fn factorise_in_place(a: &mut Dense, b: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let cols = a.cols;
-    debug_assert!(a.rows >= cols && b.len() == a.rows);
-    let mut rhs = b.to_vec();
-    let mut scale = vec![1.0; cols];
-    let mut diag = vec![0.0; cols];
+/// Equilibrates and factorises the column-major `rows × cols` matrix `a` (rows ≥ cols) in place,
+/// applying the reflections to `rhs`: `a` receives the reflectors below the diagonal and `R`'s
+/// strict upper part above it, `diag` `R`'s diagonal, `scale` (ones on entry) the column scaling
+/// `1 / ‖A_j‖`.
+fn factorise_slices(
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    rhs: &mut [f64],
+    scale: &mut [f64],
+    diag: &mut [f64],
+) {
+    debug_assert!(rows >= cols && rhs.len() == rows && a.len() == rows * cols);
     // The kernel runs with the widest SIMD instruction set the processor has (AVX2 on most
     // x86-64), chosen at run time; the paths differ only in rounding.
-    pulp::Arch::new().dispatch(Qr { a, rhs: &mut rhs, scale: &mut scale, diag: &mut diag });
-    (rhs, scale, diag)
+    pulp::Arch::new().dispatch(Qr { a, rows, cols, rhs, scale, diag });
 }
 
 /// The equilibration and QR kernel as a [`pulp::WithSimd`] operation, so that pulp compiles it
 /// once per instruction set and runs the best one the processor has.
 struct Qr<'a> {
-    a: &'a mut Dense,
+    a: &'a mut [f64],
+    rows: usize,
+    cols: usize,
     rhs: &'a mut [f64],
     scale: &'a mut [f64],
     diag: &'a mut [f64],
@@ -216,9 +353,9 @@ impl pulp::WithSimd for Qr<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) {
-        let rows = self.a.rows;
+        let rows = self.rows;
         for (j, s) in self.scale.iter_mut().enumerate() {
-            let col = &mut self.a.data[j * rows..(j + 1) * rows];
+            let col = &mut self.a[j * rows..(j + 1) * rows];
             let norm = dot(simd, col, col).sqrt();
             if norm > 0.0 && norm.is_finite() {
                 *s = 1.0 / norm;
@@ -227,17 +364,24 @@ impl pulp::WithSimd for Qr<'_> {
                 }
             }
         }
-        householder_qr(simd, self.a, self.rhs, self.diag);
+        householder_qr(simd, self.a, rows, self.cols, self.rhs, self.diag);
     }
 }
 
-/// In-place Householder QR of `a`, applying the reflections to `rhs` as well. On return the
-/// strict upper triangle of `a` holds `R` without its diagonal, which goes to `diag`.
+/// In-place Householder QR of the column-major `rows × cols` matrix `a`, applying the
+/// reflections to `rhs` as well. On return the strict upper triangle of `a` holds `R` without
+/// its diagonal, which goes to `diag`.
 #[inline(always)]
-fn householder_qr<S: pulp::Simd>(simd: S, a: &mut Dense, rhs: &mut [f64], diag: &mut [f64]) {
-    let (rows, cols) = (a.rows, a.cols);
+fn householder_qr<S: pulp::Simd>(
+    simd: S,
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    rhs: &mut [f64],
+    diag: &mut [f64],
+) {
     for j in 0..cols {
-        let (head, tail) = a.data.split_at_mut((j + 1) * rows);
+        let (head, tail) = a.split_at_mut((j + 1) * rows);
         let v = &mut head[j * rows + j..(j + 1) * rows];
         let norm = dot(simd, v, v).sqrt();
         if norm == 0.0 {
@@ -303,10 +447,16 @@ fn axpy<S: pulp::Simd>(simd: S, alpha: f64, x: &[f64], y: &mut [f64]) {
 
 /// Minimum-norm truncated-SVD solution of `R x ≈ c` (faer's SVD of the `cols × cols` factor),
 /// with `R`'s strict upper part in `qr` and its diagonal in `diag`, unscaled by `scale`.
-fn svd_solve(qr: &Dense, diag: &[f64], c: &[f64], scale: &[f64]) -> Option<Solution> {
-    let (rows, cols) = (qr.rows, qr.cols);
+fn svd_solve(
+    qr: &[f64],
+    rows: usize,
+    cols: usize,
+    diag: &[f64],
+    c: &[f64],
+    scale: &[f64],
+) -> Option<Solution> {
     let r = Mat::<f64>::from_fn(cols, cols, |i, j| match i.cmp(&j) {
-        std::cmp::Ordering::Less => qr.data[j * rows + i],
+        std::cmp::Ordering::Less => qr[j * rows + i],
         std::cmp::Ordering::Equal => diag[i],
         std::cmp::Ordering::Greater => 0.0,
     });

@@ -23,6 +23,20 @@ impl Polynomial {
         p
     }
 
+    /// Replaces the coefficients (ascending powers, trimmed as by [`Polynomial::new`]) reusing
+    /// the storage: an iteration that forms a trial polynomial every step allocates nothing.
+    ///
+    /// ```
+    /// let mut p = fdi_poly::Polynomial::new(vec![1.0, 2.0, 3.0]);
+    /// p.set_coeffs(&[4.0, 5.0, 0.0]);
+    /// assert_eq!(p.coeffs(), &[4.0, 5.0]);
+    /// ```
+    pub fn set_coeffs(&mut self, ascending: &[f64]) {
+        self.coeffs.clear();
+        self.coeffs.extend_from_slice(ascending);
+        self.trim();
+    }
+
     /// Builds a polynomial from coefficients in descending powers, as numpy's `polyval` takes them.
     pub fn from_descending(descending: &[f64]) -> Self {
         Polynomial::new(descending.iter().rev().copied().collect())

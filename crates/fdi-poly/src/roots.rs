@@ -108,25 +108,46 @@ impl Polynomial {
             return false;
         }
         let sign = self.leading().signum();
-        let c: Vec<f64> = self.to_descending().iter().map(|x| x * sign).collect();
         if n == 0 {
             return true;
         }
-        // Rows of the Routh array: even- and odd-indexed descending coefficients.
-        let mut r0: Vec<f64> = c.iter().step_by(2).copied().collect();
-        let mut r1: Vec<f64> = c.iter().skip(1).step_by(2).copied().collect();
+        // Rows of the Routh array: even- and odd-indexed descending coefficients, on the stack
+        // (each new row overwrites the older of the two), on the heap only past degree 63.
+        const STACK: usize = 32;
+        let (mut even, mut odd) = ([0.0f64; STACK], [0.0f64; STACK]);
+        let small = n < 2 * STACK;
+        let row = if small { 0 } else { n / 2 + 1 };
+        let mut heap = (vec![0.0; row], vec![0.0; row]);
+        let (r0, r1): (&mut [f64], &mut [f64]) =
+            if small { (&mut even, &mut odd) } else { (&mut heap.0, &mut heap.1) };
+        // Descending coefficient i is `coeffs[n − i]`.
+        let (mut l0, mut l1) = (0, 0);
+        for i in (0..=n).step_by(2) {
+            r0[l0] = self.coeffs()[n - i] * sign;
+            l0 += 1;
+        }
+        for i in (1..=n).step_by(2) {
+            r1[l1] = self.coeffs()[n - i] * sign;
+            l1 += 1;
+        }
+        let (mut r0, mut r1) = (r0, r1);
         for _ in 0..n {
-            let pivot = r1.first().copied().unwrap_or(0.0);
+            let pivot = if l1 > 0 { r1[0] } else { 0.0 };
             if pivot.is_nan() || pivot <= 0.0 || r0[0].is_nan() || r0[0] <= 0.0 {
                 return false;
             }
             let ratio = r0[0] / pivot;
-            let next: Vec<f64> = (0..r0.len().saturating_sub(1))
-                .map(|k| r0[k + 1] - ratio * r1.get(k + 1).copied().unwrap_or(0.0))
-                .collect();
-            r0 = std::mem::replace(&mut r1, next);
-            if r1.is_empty() {
-                return r0.first().is_some_and(|&x| x > 0.0);
+            // The next row, r0[k + 1] − ratio r1[k + 1], written over r0.
+            let next = l0.saturating_sub(1);
+            for k in 0..next {
+                let below = if k + 1 < l1 { r1[k + 1] } else { 0.0 };
+                r0[k] = r0[k + 1] - ratio * below;
+            }
+            l0 = next;
+            std::mem::swap(&mut r0, &mut r1);
+            std::mem::swap(&mut l0, &mut l1);
+            if l1 == 0 {
+                return l0 > 0 && r0[0] > 0.0;
             }
         }
         true

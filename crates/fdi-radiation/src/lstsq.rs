@@ -4,7 +4,7 @@
 
 use faer::Mat;
 
-pub(crate) use fdi_fit::lstsq::{Dense as ColMajor, Factored};
+pub(crate) use fdi_fit::lstsq::{Dense as ColMajor, Factored, Workspace};
 
 /// Minimiser of `‖A x − b‖₂` for `rows ≥ cols`, or `None` if non-finite values appear.
 pub(crate) fn solve(a: Mat<f64>, b: &[f64]) -> Option<Vec<f64>> {

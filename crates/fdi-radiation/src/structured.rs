@@ -217,6 +217,11 @@ impl Problem {
         let mut jac = lstsq::ColMajor::zeros(rows, cols);
         let mut res = vec![0.0; rows];
         let (mut inv_q, mut dq) = (Vec::with_capacity(self.len()), Vec::with_capacity(self.len()));
+        // The factorisation, the damped solves and the trial model reuse their storage.
+        let mut factored = lstsq::Factored::default();
+        let mut damped = lstsq::Workspace::new();
+        let mut trial = cur.clone();
+        let (mut q, mut p) = (vec![0.0; n + 1], vec![0.0; np]);
         for _ in 0..iterations {
             // Model m = ã + P̃/Q̃: ∂m/∂q̃ₖ = −P̃ s̃ᵏ/Q̃², ∂m/∂ã = 1, ∂m/∂p̃ₖ = s̃ᵏ/Q̃.
             // The residuals and the per-sample factors first, then the Jacobian column by column.
@@ -257,27 +262,26 @@ impl Problem {
             // damped step with Marquardt's scaling (the Jacobian's column norms) is a small
             // triangular least-squares problem (`Factored::solve_damped`).
             // The next iteration rewrites every entry, so the Jacobian is factorised in place.
-            let factored = lstsq::Factored::new_in_place(&mut jac, &res);
+            factored.refactor(&mut jac, &res);
             let mut improved = false;
             // At most 8 rejected trials per iteration (λ grows by 4⁸ ≈ 6.6e4): beyond that the
             // point is a minimum for practical purposes.
             for _ in 0..8 {
-                let Some(dx) = factored.solve_damped(lambda) else { break };
-                let mut q = cur.q.padded(n + 1);
+                let Some(dx) = factored.solve_damped_in(lambda, &mut damped) else { break };
                 for k in 0..n {
-                    q[k] += dx[k];
+                    q[k] = cur.q.coeff(k) + dx[k];
                 }
                 q[n] = 1.0;
-                let a = if self.with_constant { cur.a + dx[n] } else { 0.0 };
-                let mut p = cur.p.padded(np);
+                trial.a = if self.with_constant { cur.a + dx[n] } else { 0.0 };
                 for k in 0..np {
-                    p[k] += dx[n + off + k];
+                    p[k] = cur.p.coeff(k) + dx[n + off + k];
                 }
-                let cand = ScaledModel { a, p: Polynomial::new(p), q: Polynomial::new(q) };
-                let cost = self.cost(&cand);
-                if cost < cur_cost && cand.q.is_hurwitz() {
+                trial.p.set_coeffs(&p);
+                trial.q.set_coeffs(&q);
+                let cost = self.cost(&trial);
+                if cost < cur_cost && trial.q.is_hurwitz() {
                     let decrease = cur_cost - cost;
-                    cur = cand;
+                    std::mem::swap(&mut cur, &mut trial);
                     lambda = (lambda / 3.0).max(1e-12);
                     steps += 1;
                     improved = true;
