@@ -15,7 +15,8 @@
 //! The search stops at the smallest order the [`OrderRule`](crate::OrderRule) accepts (and that
 //! is passive, with [`PassivityMode::Select`]). Its cost is bounded: it also stops after
 //! [`STALL_ORDERS`] orders that did not remove [`STALL_GAIN`] of the remaining misfit of the best
-//! order so far, and before an order with more parameters than 3/4 of the real equations.
+//! order so far (nor, close to the threshold, [`GAP_GAIN`] of what separates it from the
+//! threshold), and before an order with more parameters than 3/4 of the real equations.
 //!
 //! Every candidate is made admissible ([`crate::admissible`]) before it is judged: poles the
 //! samples cannot resolve get the smallest admissible damping, negligible modes are removed.
@@ -123,6 +124,12 @@ const STALL_ORDERS: usize = 6;
 /// A new order counts as a gain when it removes at least this fraction of the remaining
 /// misfit `1 − min(R²_A, R²_B)` of the best order so far.
 const STALL_GAIN: f64 = 0.05;
+
+/// A new order also counts as a gain when it closes at least this fraction of the gap between
+/// the best `min(R²_A, R²_B)` so far and the threshold: a coupling just short of the threshold
+/// (the FPSO's 1-3 at 0.9894 from order 8, 0.9898 at 12, 0.9900 at 14) is not left there by
+/// the 5 % rule, whose steps are then smaller than the gap.
+const GAP_GAIN: f64 = 0.25;
 
 /// The out-of-reach rule looks at the best misfit's decrease over this many orders.
 const REACH_WINDOW: usize = 3;
@@ -625,7 +632,12 @@ fn run(
         };
         let idx = cands.len();
         let key = cand.r2_a.min(cand.r2_b);
-        if cands.is_empty() || key > best_key + STALL_GAIN * (1.0 - best_key).max(0.0) {
+        let gap = options.r2_threshold - best_key;
+        let mut gain = STALL_GAIN * (1.0 - best_key).max(0.0);
+        if gap > 0.0 {
+            gain = gain.min(GAP_GAIN * gap);
+        }
+        if cands.is_empty() || key > best_key + gain {
             (best_key, best_at) = (key, n);
         }
         let rule_misfit = 1.0
