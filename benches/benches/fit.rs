@@ -68,6 +68,8 @@ fn seconds_per_call(mut f: impl FnMut()) -> f64 {
 }
 
 /// Prints, per order, the solves of one fit and the ratio of the fit's time to theirs.
+// The ratio is the benchmark's report, beside criterion's own output on standard error.
+#[allow(clippy::print_stderr)]
 fn solve_ratio() {
     for n in [4usize, 8, 12] {
         let d = data(n);
