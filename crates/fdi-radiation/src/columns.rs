@@ -19,8 +19,11 @@
 //!    the column's samples, as the per-coupling drivers do. With the poles fixed, each output's
 //!    residues are a linear least-squares problem with the constraint `Kᵢ(0) = Σⱼ cᵢⱼ φⱼ(0) = 0`
 //!    (no memory force at constant velocity), solved by eliminating the residue with the largest
-//!    constraint coefficient. The iterate with the smallest weighted residual is kept. Every least
-//!    squares is fdi's QR (never normal equations).
+//!    constraint coefficient. The iterate with the smallest weighted residual is kept, then
+//!    refined by Levenberg–Marquardt on the true weighted residual with the residues eliminated
+//!    (variable projection; poles as `ln(−p)`, or `ln(−σ)` and `ln ω` for a pair, so every step is
+//!    stable), made admissible again; the order rule judges both fits. Every least squares is
+//!    fdi's QR (never normal equations).
 //! 2. **Weights.** Output `i`'s rows are weighted so that its squared residual is
 //!    `(1 − R²_A) + (1 − R²_B)` of that coupling: the real part (the damping) by `1/√SS_B`, the
 //!    imaginary part over `ω` (the added mass) by `1/√SS_A`, with `SS` the total sums of squares
@@ -30,6 +33,11 @@
 //!    meets the requirement [`reduce::compact`] uses (within the tolerance of its own model's
 //!    `min(R²_A, R²_B)`, and at the floor where its own model is), up to the sum of the column's
 //!    per-coupling orders; a column that finds none keeps its couplings' own realisations.
+//!    The weights make the fit minimise the sum of the couplings' misfits, while the requirement
+//!    is on each: when at an order only couplings within [`REWEIGHT_NEAR`] times their allowed
+//!    misfit fail, their weights are multiplied by 1.2 times the square root of that ratio and
+//!    the column refitted, up to [`REWEIGHT_ROUNDS`] times (a coupling with slack gives some of
+//!    it to one without).
 //! 4. **Realisation** ([`ColumnFit::to_state_space`]): the real modal form, `pⱼ` for a real pole
 //!    (`B = 1`, `Cᵢ = rᵢⱼ`), `[[σ, ω], [−ω, σ]]` for a pair `σ ± jω` (`B = [2, 0]ᵀ`,
 //!    `Cᵢ = [Re rᵢⱼ, Im rᵢⱼ]`). [`columns`] assembles the columns into the whole-matrix system,
@@ -64,6 +72,13 @@ pub const MAX_ITERATIONS: usize = 30;
 
 /// Iterations stop when no pole moves by more than this, relative to its modulus.
 const CONVERGED: f64 = 1e-11;
+
+/// Refits with raised weights at one order ([`smallest_order`]).
+pub const REWEIGHT_ROUNDS: usize = 3;
+
+/// Only couplings whose misfit `1 − min(R²_A, R²_B)` is at most this many times the one they
+/// are allowed are reweighted; further off, the next order is tried instead.
+pub const REWEIGHT_NEAR: f64 = 2.0;
 
 /// The largest order [`smallest_order`] tries for a column.
 pub const MAX_COLUMN_ORDER: usize = 40;
@@ -364,6 +379,20 @@ fn fit_residues(
     poles: &[Complex64],
     rows: &Rows,
 ) -> Option<(Vec<Vec<f64>>, f64)> {
+    fit_residues_into(outputs, poles, rows, None)
+}
+
+/// [`fit_residues`], also writing the weighted residuals (per output, per sample, real then
+/// imaginary part) to `residual` when given.
+fn fit_residues_into(
+    outputs: &[ColumnOutput],
+    poles: &[Complex64],
+    rows: &Rows,
+    mut residual: Option<&mut Vec<f64>>,
+) -> Option<(Vec<Vec<f64>>, f64)> {
+    if let Some(r) = residual.as_deref_mut() {
+        r.clear();
+    }
     let n = poles.len();
     // φⱼ(0), real.
     let mut g = vec![Complex64::new(0.0, 0.0); n];
@@ -399,6 +428,9 @@ fn fit_residues(
             let k: Complex64 = phi.iter().zip(&x).map(|(p, v)| p * v).sum();
             let e = k - out.kernel[l];
             cost += (wr * e.re).powi(2) + (wi * e.im).powi(2);
+            if let Some(r) = residual.as_deref_mut() {
+                r.extend([wr * e.re, wi * e.im]);
+            }
         }
         if !x.iter().all(|v| v.is_finite()) {
             return None;
@@ -503,6 +535,17 @@ fn relocate(outputs: &[ColumnOutput], poles: &[Complex64], rows: &Rows) -> Optio
 /// [`RadiationError::Reduction`] when there are no samples, a frequency is not positive and
 /// finite, or no iteration gives a finite fit.
 pub fn fit_column(outputs: &[ColumnOutput], order: usize) -> Result<ColumnFit, RadiationError> {
+    let (fit, refined) = fit_column_both(outputs, order)?;
+    Ok(refined.unwrap_or(fit))
+}
+
+/// [`fit_column`]'s vector fit, and its refinement ([`refine`]) when that lowered the weighted
+/// cost. The lower sum of the outputs' misfits can leave one output further from its
+/// requirement, so [`fit_meeting`] judges both.
+fn fit_column_both(
+    outputs: &[ColumnOutput],
+    order: usize,
+) -> Result<(ColumnFit, Option<ColumnFit>), RadiationError> {
     let mut union: Vec<f64> = outputs.iter().flat_map(|o| o.omega.iter().copied()).collect();
     union.sort_by(f64::total_cmp);
     union.dedup();
@@ -538,14 +581,126 @@ pub fn fit_column(outputs: &[ColumnOutput], order: usize) -> Result<ColumnFit, R
             break;
         }
     }
-    let (_, poles, x) =
+    let (cost, poles, x) =
         best.ok_or(RadiationError::Reduction { reason: "the column fit did not give a model" })?;
-    let residues = x.iter().map(|x| residues_of(&poles, x)).collect();
-    Ok(ColumnFit {
-        poles: poles.iter().map(|p| p * omega0).collect(),
-        residues: residues_scaled(residues, omega0),
-        iterations,
-    })
+    let make = |poles: &[Complex64], x: &[Vec<f64>]| {
+        let residues = x.iter().map(|x| residues_of(poles, x)).collect();
+        ColumnFit {
+            poles: poles.iter().map(|p| p * omega0).collect(),
+            residues: residues_scaled(residues, omega0),
+            iterations,
+        }
+    };
+    let refined = match refine(outputs, &poles, omega0, &band) {
+        Some((p, x, c)) if c < cost => Some(make(&p, &x)),
+        _ => None,
+    };
+    Ok((make(&poles, &x), refined))
+}
+
+/// Levenberg–Marquardt iterations of [`refine`].
+const REFINE_ITERATIONS: usize = 40;
+
+/// The pole parameters of [`refine`] (scaled): `ln(−p)` for a real pole, `ln(−σ)` and `ln ω`
+/// for a pair `σ ± jω`, so that every step keeps the poles stable and the pairs paired.
+fn pole_parameters(poles: &[Complex64]) -> Option<Vec<f64>> {
+    let mut theta = Vec::with_capacity(poles.len());
+    for m in modes(poles) {
+        if m.pole.re >= 0.0 || m.pole.re.is_nan() {
+            return None;
+        }
+        theta.push((-m.pole.re).ln());
+        if m.pole.im != 0.0 {
+            theta.push(m.pole.im.abs().ln());
+        }
+    }
+    Some(theta)
+}
+
+/// The poles (scaled) of the parameters `theta` of `shape` (the poles the parameters came from:
+/// which are real, which are pairs).
+fn poles_of(theta: &[f64], shape: &[Complex64]) -> Vec<Complex64> {
+    let mut out = Vec::with_capacity(shape.len());
+    let mut t = 0;
+    for m in modes(shape) {
+        if m.pole.im == 0.0 {
+            out.push(Complex64::new(-theta[t].exp(), 0.0));
+            t += 1;
+        } else {
+            let p = Complex64::new(-theta[t].exp(), theta[t + 1].exp());
+            out.extend([p, p.conj()]);
+            t += 2;
+        }
+    }
+    out
+}
+
+/// The weighted cost of the common poles refined by Levenberg–Marquardt on the true weighted
+/// residual, the residues eliminated (variable projection, the Jacobian by forward
+/// differences): relaxed vector fitting minimises a linearised residual, whose optimum is not
+/// the output error's. The result is made admissible again over `band` and returned with its
+/// residue coordinates and cost; `None` if a solve fails.
+fn refine(
+    outputs: &[ColumnOutput],
+    poles: &[Complex64],
+    omega0: f64,
+    band: &Band,
+) -> Option<(Vec<Complex64>, Vec<Vec<f64>>, f64)> {
+    let shape = poles.to_vec();
+    let mut theta = pole_parameters(poles)?;
+    let eval = |theta: &[f64], r: &mut Vec<f64>| -> Option<f64> {
+        let poles = poles_of(theta, &shape);
+        let rows = Rows::new(outputs, &poles, omega0);
+        fit_residues_into(outputs, &poles, &rows, Some(r)).map(|(_, c)| c)
+    };
+    let mut r = Vec::new();
+    let mut cost = eval(&theta, &mut r)?;
+    let np = theta.len();
+    let mut lambda: f64 = 1e-3;
+    let mut shifted = Vec::new();
+    for _ in 0..REFINE_ITERATIONS {
+        let rows = r.len();
+        let mut jac = Mat::<f64>::zeros(rows + np, np);
+        for j in 0..np {
+            let h = 1e-7 * theta[j].abs().max(1.0);
+            let mut t = theta.clone();
+            t[j] += h;
+            eval(&t, &mut shifted)?;
+            for (l, (a, b)) in shifted.iter().zip(&r).enumerate() {
+                jac[(l, j)] = (a - b) / h;
+            }
+        }
+        let mut rhs: Vec<f64> = r.iter().map(|v| -v).collect();
+        rhs.resize(rows + np, 0.0);
+        let mut improved = false;
+        while lambda < 1e8 {
+            // Damping scaled by the column norms (Marquardt).
+            for j in 0..np {
+                let norm: f64 = (0..rows).map(|l| jac[(l, j)].powi(2)).sum::<f64>().sqrt();
+                jac[(rows + j, j)] = lambda.sqrt() * norm.max(1e-12);
+            }
+            let step = crate::lstsq::solve(jac.clone(), &rhs)?;
+            let t: Vec<f64> = theta.iter().zip(&step).map(|(a, d)| a + d).collect();
+            let mut trial = Vec::new();
+            match eval(&t, &mut trial) {
+                Some(c) if c < cost => {
+                    let gain = (cost - c) / cost.max(f64::MIN_POSITIVE);
+                    (theta, r, cost) = (t, trial, c);
+                    lambda = (lambda / 3.0).max(1e-9);
+                    improved = gain > 1e-9;
+                    break;
+                }
+                _ => lambda *= 4.0,
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    let poles = constrain(&poles_of(&theta, &shape), omega0, band);
+    let rows = Rows::new(outputs, &poles, omega0);
+    let (x, cost) = fit_residues(outputs, &poles, &rows)?;
+    Some((poles, x, cost))
 }
 
 /// Residues in the scaled frequency to physical ones: `r/(s/ω₀ − p) = ω₀ r/(s − ω₀ p)`.
@@ -573,16 +728,77 @@ pub fn smallest_order(
     options: &CompactOptions,
     max_order: usize,
 ) -> Option<(ColumnFit, Vec<(f64, f64)>)> {
+    (2..=max_order.min(MAX_COLUMN_ORDER)).find_map(|n| fit_meeting(outputs, n, before, options))
+}
+
+/// The joint fit of `outputs` at `order` if every output meets the requirement (with its
+/// `(R²_A, R²_B)`), after at most [`REWEIGHT_ROUNDS`] refits with the weights of the outputs
+/// just short of it raised (module docs); `None` if none does.
+fn fit_meeting(
+    outputs: &[ColumnOutput],
+    order: usize,
+    before: &[(f64, f64)],
+    options: &CompactOptions,
+) -> Option<(ColumnFit, Vec<(f64, f64)>)> {
     let floor = options.floor.unwrap_or(f64::NEG_INFINITY);
-    (2..=max_order.min(MAX_COLUMN_ORDER)).find_map(|n| {
-        let fit = fit_column(outputs, n).ok()?;
-        let r2: Vec<(f64, f64)> =
-            outputs.iter().enumerate().map(|(o, out)| r2_pair(&fit, o, out)).collect();
-        r2.iter()
-            .zip(before)
-            .all(|(&now, &b)| reduce::meets(b, now, options.tolerance, floor))
-            .then_some((fit, r2))
-    })
+    let need: Vec<f64> = before.iter().map(|&b| reduce::need(b, options.tolerance, floor)).collect();
+    let mut weighted: Option<Vec<ColumnOutput>> = None;
+    for round in 0..=REWEIGHT_ROUNDS {
+        let outs = weighted.as_deref().unwrap_or(outputs);
+        let (fit, refined) = fit_column_both(outs, order).ok()?;
+        // Per output, its misfit over the misfit it is allowed (0: it meets the requirement).
+        let judge = |fit: &ColumnFit| -> (Vec<(f64, f64)>, Vec<f64>) {
+            let r2: Vec<(f64, f64)> =
+                outs.iter().enumerate().map(|(o, out)| r2_pair(fit, o, out)).collect();
+            let ratio = r2
+                .iter()
+                .zip(&need)
+                .map(|(&(a, b), &need)| {
+                    let (now, allowed) = (1.0 - a.min(b), 1.0 - need);
+                    if now.is_nan() {
+                        f64::INFINITY
+                    } else if now <= allowed {
+                        0.0
+                    } else if allowed > 0.0 {
+                        now / allowed
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect();
+            (r2, ratio)
+        };
+        let (r2, ratio) = judge(&fit);
+        let (fit, r2, ratio) = match refined {
+            Some(refined) => {
+                let (r2_refined, ratio_refined) = judge(&refined);
+                let worst = |r: &[f64]| r.iter().fold(0.0f64, |m, &v| m.max(v));
+                if worst(&ratio) <= 0.0 && worst(&ratio_refined) > 0.0 {
+                    (fit, r2, ratio)
+                } else {
+                    (refined, r2_refined, ratio_refined)
+                }
+            }
+            None => (fit, r2, ratio),
+        };
+        if ratio.iter().all(|&r| r <= 0.0) {
+            return Some((fit, r2));
+        }
+        if round == REWEIGHT_ROUNDS || ratio.iter().any(|&r| r > REWEIGHT_NEAR) {
+            return None;
+        }
+        let mut next = outs.to_vec();
+        for (out, &r) in next.iter_mut().zip(&ratio) {
+            if r > 0.0 {
+                // An output's squared residual scales with the square of its weights.
+                let boost = 1.2 * r.sqrt();
+                out.weight_a *= boost;
+                out.weight_b *= boost;
+            }
+        }
+        weighted = Some(next);
+    }
+    None
 }
 
 /// One column of a [`Columns`] realisation.
@@ -688,16 +904,8 @@ pub fn columns(
         let (ts, outs) = column_outputs(k);
         let own: usize = ts.iter().map(|t| own_order(t)).sum();
         let before: Vec<(f64, f64)> = ts.iter().map(|t| t.before).collect();
-        let floor = options.floor.unwrap_or(f64::NEG_INFINITY);
-        (from.max(2)..own.min(MAX_COLUMN_ORDER + 1)).find_map(|m| {
-            let fit = fit_column(&outs, m).ok()?;
-            outs.iter()
-                .enumerate()
-                .all(|(o, out)| {
-                    reduce::meets(before[o], r2_pair(&fit, o, out), options.tolerance, floor)
-                })
-                .then_some(fit)
-        })
+        (from.max(2)..own.min(MAX_COLUMN_ORDER + 1))
+            .find_map(|m| fit_meeting(&outs, m, &before, options).map(|(fit, _)| fit))
     };
     let mut current: Vec<Option<ColumnFit>> = ks.par_iter().map(|&k| fit_from(k, 2)).collect();
     for round in 0..3 {

@@ -625,9 +625,13 @@ impl Compact {
 /// [`CompactOptions`] with the pair `now` (`floor` `-∞` when there is none): a coupling at or
 /// above the floor stays there, one below it loses at most the tolerance; NaN fails.
 pub(crate) fn meets(before: (f64, f64), now: (f64, f64), tolerance: f64, floor: f64) -> bool {
-    let (before, now) = (before.0.min(before.1), now.0.min(now.1));
-    let need = if before >= floor { (before - tolerance).max(floor) } else { before - tolerance };
-    now >= need
+    now.0.min(now.1) >= need(before, tolerance, floor)
+}
+
+/// The `min(R²_A, R²_B)` that [`meets`] asks of a coupling whose own model has `before`.
+pub(crate) fn need(before: (f64, f64), tolerance: f64, floor: f64) -> f64 {
+    let before = before.0.min(before.1);
+    if before >= floor { (before - tolerance).max(floor) } else { before - tolerance }
 }
 
 /// Every identified coupling's before-and-after record.

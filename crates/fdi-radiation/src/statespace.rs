@@ -97,7 +97,12 @@ impl StateSpace {
             if size == 1 {
                 let g = 1.0 / (s - self.a[start * n + start]);
                 for j in 0..m {
-                    let x = g * self.b[start * m + j];
+                    let b = self.b[start * m + j];
+                    // Blocks of block sums and column realisations are driven by one input.
+                    if b.abs() <= 0.0 {
+                        continue;
+                    }
+                    let x = g * b;
                     for i in 0..p {
                         out[i * m + j] += x * self.c[i * n + start];
                     }
@@ -109,6 +114,9 @@ impl StateSpace {
                 let g = 1.0 / (z * z + w0 * w0);
                 for j in 0..m {
                     let (b0, b1) = (self.b[start * m + j], self.b[(start + 1) * m + j]);
+                    if b0.abs() + b1.abs() <= 0.0 {
+                        continue;
+                    }
                     let x0 = (z * b0 + w0 * b1) * g;
                     let x1 = (z * b1 - w0 * b0) * g;
                     for i in 0..p {

@@ -168,3 +168,56 @@ fn the_columns_of_an_identification_share_their_poles() {
     // An accept that refuses everything gives nothing.
     assert!(columns::columns(&id.fitted(), &data, &options, &|_| false).unwrap().is_none());
 }
+
+/// Two couplings of one column with different poles: `(s² + 0.3 s + 0.6)(s² + 0.5 s + 3)` and
+/// `(s² + 0.2 s + 1.2)(s² + 0.6 s + 5)`; a common denominator of order 4 fits neither exactly.
+fn two_pole_sets() -> Vec<RationalFunction> {
+    let q0 = &Polynomial::new(vec![0.6, 0.3, 1.0]) * &Polynomial::new(vec![3.0, 0.5, 1.0]);
+    let q1 = &Polynomial::new(vec![1.2, 0.2, 1.0]) * &Polynomial::new(vec![5.0, 0.6, 1.0]);
+    vec![
+        RationalFunction::new(Polynomial::new(vec![0.0, 1.0, 0.4, 1.5]), q0),
+        RationalFunction::new(Polynomial::new(vec![0.0, 0.8, -0.2, 1.1]), q1),
+    ]
+}
+
+#[test]
+fn reweighting_meets_a_tight_requirement_at_an_order_the_plain_fit_misses() {
+    let omega = log_grid(0.1, 6.0, 100);
+    let outs = outputs(&two_pole_sets(), &omega);
+    // Coupling 0 must keep min(R²) ≥ 0.984 (its own model's 0.989 less the tolerance, above
+    // the floor 0.98); coupling 1, below the floor, may fall to 0.495.
+    let before = vec![(0.989, 0.989), (0.5, 0.5)];
+    let options = CompactOptions::new(0.005, Some(0.98));
+    let min_r2 = |fit: &columns::ColumnFit, o: usize| {
+        let k: Vec<Complex64> = omega.iter().map(|&w| fit.eval(o, w)).collect();
+        let a: Vec<f64> = k.iter().zip(&omega).map(|(z, w)| z.im / w).collect();
+        let b: Vec<f64> = k.iter().map(|z| z.re).collect();
+        let ad: Vec<f64> = outs[o].kernel.iter().zip(&omega).map(|(z, w)| z.im / w).collect();
+        let bd: Vec<f64> = outs[o].kernel.iter().map(|z| z.re).collect();
+        crate::model::r_squared(&ad, &a).min(crate::model::r_squared(&bd, &b))
+    };
+    // The fit with the R² weights alone, which minimises the sum of the misfits, misses 0.984.
+    let plain = fit_column(&outs, 4).unwrap();
+    assert!(min_r2(&plain, 0) < 0.982, "{}", min_r2(&plain, 0));
+    // The order rule raises coupling 0's weight and meets both requirements at that order.
+    let (fit, r2) = smallest_order(&outs, &before, &options, 4).expect("order 4 meets the rule");
+    assert_eq!(fit.order(), 4);
+    assert!(r2[0].0.min(r2[0].1) >= 0.984 && r2[1].0.min(r2[1].1) >= 0.495, "{r2:?}");
+    assert!((min_r2(&fit, 0) - r2[0].0.min(r2[0].1)).abs() < 1e-12);
+    assert!(fit.poles.iter().all(|p| p.re < 0.0));
+}
+
+#[test]
+fn a_column_on_common_poles_is_exact_from_few_samples() {
+    // Three outputs on common poles, 25 samples: the fit at the true order is exact, between
+    // and beyond the samples.
+    let kernels = common_pole_column();
+    let omega = log_grid(0.05, 5.0, 25);
+    let fit = fit_column(&outputs(&kernels, &omega), 4).unwrap();
+    for (o, k) in kernels.iter().enumerate() {
+        for &w in &[0.02, 0.33, 1.1, 4.0, 12.0] {
+            let (m, d) = (fit.eval(o, w), k.eval_jw(w));
+            assert!((m - d).norm() <= 1e-7 * d.norm(), "{o} at {w}: {m} vs {d}");
+        }
+    }
+}
