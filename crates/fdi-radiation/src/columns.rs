@@ -741,7 +741,8 @@ fn fit_meeting(
     options: &CompactOptions,
 ) -> Option<(ColumnFit, Vec<(f64, f64)>)> {
     let floor = options.floor.unwrap_or(f64::NEG_INFINITY);
-    let need: Vec<f64> = before.iter().map(|&b| reduce::need(b, options.tolerance, floor)).collect();
+    let need: Vec<f64> =
+        before.iter().map(|&b| reduce::need(b, options.tolerance, floor)).collect();
     let mut weighted: Option<Vec<ColumnOutput>> = None;
     for round in 0..=REWEIGHT_ROUNDS {
         let outs = weighted.as_deref().unwrap_or(outputs);

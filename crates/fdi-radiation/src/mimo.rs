@@ -594,6 +594,28 @@ pub fn test_system(
     {
         return Ok(None);
     }
+    // Only the states these DOFs drive and see: a diagonal of a column realisation is tested on
+    // its column's states, not the whole system's.
+    let sub = ss.restricted(dofs);
+    let ss = &sub;
+    let named = dofs;
+    if ss.n_states == 0 {
+        // No state reaches these DOFs: K is D there, zero for fdi's strictly proper kernels.
+        let passive = ss.d.iter().all(|v| v.abs() <= 0.0);
+        if passive {
+            let (bands, crossings) = (Vec::new(), Vec::new());
+            return Ok(Some(MimoTest {
+                dofs: named.to_vec(),
+                passive,
+                bands,
+                crossings,
+                exact: true,
+            }));
+        }
+    }
+    let local: Vec<usize> = (0..dofs.len()).collect();
+    let scale: Vec<f64> = dofs.iter().map(|&d| scale.get(d).copied().unwrap_or(f64::NAN)).collect();
+    let (dofs, scale) = (&local[..], &scale[..]);
     let poles = ss.eigenvalues().map_err(|_| RadiationError::Eigensolver { omega: f64::NAN })?;
     let magnitudes: Vec<f64> = poles.iter().map(|z| z.norm()).filter(|&m| m > 0.0).collect();
     let w0 = if magnitudes.is_empty() {
@@ -622,7 +644,7 @@ pub fn test_system(
     if bands.iter().any(|b| !b.worst.is_finite()) {
         return Err(RadiationError::Eigensolver { omega: f64::NAN });
     }
-    Ok(Some(MimoTest { dofs: dofs.to_vec(), passive: bands.is_empty(), bands, crossings, exact }))
+    Ok(Some(MimoTest { dofs: named.to_vec(), passive: bands.is_empty(), bands, crossings, exact }))
 }
 
 /// The smallest relative eigenvalue of the data's Hermitian part, `K = B + jω(A − A∞)` with each

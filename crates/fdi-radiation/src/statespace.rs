@@ -70,6 +70,52 @@ impl StateSpace {
         }
     }
 
+    /// The subsystem from the inputs `dofs` (each below both the inputs and the outputs) to the
+    /// same outputs (`dofs.len()` square, in that order). For block-diagonal `A` only the blocks that one of these inputs drives and one of
+    /// these outputs sees are kept: the others add nothing to that part of the transfer matrix,
+    /// and a column realisation or block sum tested on a few DOFs shrinks to their couplings'
+    /// states. Other systems keep every state.
+    // Exact comparisons: a block is dropped only where B or C is exactly zero, as assembled.
+    #[allow(clippy::float_cmp)]
+    pub(crate) fn restricted(&self, dofs: &[usize]) -> StateSpace {
+        let (n, m, p) = (self.n_states, self.n_inputs, self.n_outputs);
+        debug_assert!(dofs.iter().all(|&d| d < m.min(p)));
+        let keep: Vec<usize> = match diagonal_blocks(n, &self.a) {
+            Some(blocks) => blocks
+                .iter()
+                .filter(|&&(start, size)| {
+                    let rows = start..start + size;
+                    let driven =
+                        rows.clone().any(|r| dofs.iter().any(|&j| self.b[r * m + j] != 0.0));
+                    let seen = rows.clone().any(|r| dofs.iter().any(|&i| self.c[i * n + r] != 0.0));
+                    driven && seen
+                })
+                .flat_map(|&(start, size)| start..start + size)
+                .collect(),
+            None => (0..n).collect(),
+        };
+        let (r, q) = (keep.len(), dofs.len());
+        let mut a = vec![0.0; r * r];
+        for (x, &i) in keep.iter().enumerate() {
+            for (y, &j) in keep.iter().enumerate() {
+                a[x * r + y] = self.a[i * n + j];
+            }
+        }
+        let b = keep.iter().flat_map(|&i| dofs.iter().map(move |&j| self.b[i * m + j])).collect();
+        let c = dofs.iter().flat_map(|&o| keep.iter().map(move |&i| self.c[o * n + i])).collect();
+        let d = dofs.iter().flat_map(|&o| dofs.iter().map(move |&j| self.d[o * m + j])).collect();
+        StateSpace {
+            n_states: r,
+            n_inputs: q,
+            n_outputs: q,
+            a,
+            b,
+            c,
+            d,
+            realization: self.realization,
+        }
+    }
+
     /// [`StateSpace::eval_jw`] at every frequency of `omega`, the block structure found once.
     pub fn frequency_response(&self, omega: &[f64]) -> Vec<Vec<Complex64>> {
         let evaluator = self.evaluator();

@@ -221,3 +221,50 @@ fn a_column_on_common_poles_is_exact_from_few_samples() {
         }
     }
 }
+
+#[test]
+fn a_subsystem_keeps_the_states_its_dofs_drive_and_see_and_their_response() {
+    let data = super::reduce::shared_pole_data();
+    let mut plan = pipeline::Plan::default();
+    plan.parallel = false;
+    let id = pipeline::run(&data, None, &plan).unwrap();
+    let full = id.matrix.to_state_space().system;
+    let options = CompactOptions::new(reduce::DEFAULT_TOLERANCE, None);
+    let cols = columns::columns(&id.fitted(), &data, &options, &|_| true).unwrap().unwrap();
+    for (sys, name) in [(&full, "block sum"), (&cols.compact.system, "columns")] {
+        let n = sys.n_inputs;
+        for dofs in [vec![n - 1], vec![0, n - 1], (0..n).collect::<Vec<_>>()] {
+            let sub = sys.restricted(&dofs);
+            // Block sum: the couplings within the DOFs; columns: the columns of the DOFs that
+            // one of the DOFs sees.
+            let expect: usize = if std::ptr::eq(sys, &full) {
+                id.matrix
+                    .couplings
+                    .iter()
+                    .filter(|c| dofs.contains(&c.i) && dofs.contains(&c.k))
+                    .map(|c| c.model.order)
+                    .sum()
+            } else {
+                cols.columns
+                    .iter()
+                    .filter(|c| dofs.contains(&c.k) && c.outputs.iter().any(|o| dofs.contains(o)))
+                    .map(|c| c.states)
+                    .sum()
+            };
+            assert_eq!(sub.n_states, expect, "{name} {dofs:?}");
+            assert_eq!((sub.n_inputs, sub.n_outputs), (dofs.len(), dofs.len()));
+            for &w in &[0.05, 0.6, 2.0, 30.0] {
+                let (k, ks) = (sys.eval_jw(w), sub.eval_jw(w));
+                for (x, &i) in dofs.iter().enumerate() {
+                    for (y, &j) in dofs.iter().enumerate() {
+                        let (a, b) = (ks[x * dofs.len() + y], k[i * n + j]);
+                        assert!(
+                            (a - b).norm() <= 1e-12 * (1.0 + b.norm()),
+                            "{name} {i}-{j} at {w}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
