@@ -39,7 +39,7 @@
 //!    coupling was fitted to, as [`identify`](crate::identify) computes them) within `tolerance`
 //!    of the block sum's, and the caller's `accept` (a passivity test, in the pipeline) passes.
 //!    Each order is tried by truncation alone, then with `C` re-estimated on the truncated
-//!    poles (a least-squares problem per output). Orders are searched by bisection (an
+//!    poles (a least-squares problem per output; up to [`MAX_REFIT_STATES`] states). Orders are searched by bisection (an
 //!    eigenproblem and a response per order tried, about 2 log₂ n of them instead of n): first
 //!    for the R² rule alone, then upward from that order in doubling steps until `accept` passes
 //!    too (bisecting back), and by a bisection of both rules over every order; the smaller
@@ -78,6 +78,11 @@ pub const MAX_BLOCK: usize = crate::MAX_ORDER;
 /// How often [`compact`] re-estimates `C` at one order, the weights of the couplings that
 /// miss their requirement multiplied by 4 each time.
 const REFIT_ROUNDS: usize = 3;
+
+/// [`compact`] re-estimates `C` only at orders of at most this many states: the least squares
+/// per output grows with the states squared times the samples of every input (an 18-DOF array
+/// spent 20 s of its 24 s there, at orders the column realisation beats anyway).
+pub const MAX_REFIT_STATES: usize = 160;
 
 /// Controllability and observability Gramians, `n × n`, row-major, symmetric.
 #[derive(Debug, Clone, PartialEq)]
@@ -1130,6 +1135,9 @@ pub fn compact_start(
             .then(|| found(sys, &trunc, correction, &after, false))
     };
     let refit_at = |r: usize, check: bool| -> Option<Compact> {
+        if r > MAX_REFIT_STATES {
+            return None;
+        }
         let (sys, modal, trunc, correction) = candidate(r)?;
         let refitter = Refitter::new(&sys, modal, &grid)?;
         let mut weights = vec![1.0; targets.len()];
