@@ -667,13 +667,15 @@ impl Ctx {
     }
 
     fn errors(&self, c: &Candidate) -> (f64, f64) {
-        let hmax = self.h.iter().map(|h| h.norm()).fold(0.0, f64::max);
+        // The largest squared moduli, one square root each (no `hypot` per sample).
+        let hmax = self.h.iter().map(|h| h.norm_sqr()).fold(0.0, f64::max).sqrt();
         let emax = self
             .s
             .iter()
             .zip(&self.h)
-            .map(|(s, &h)| (h - c.p.eval_jw(s.im) / c.q.eval_jw(s.im)).norm())
-            .fold(0.0, f64::max);
+            .map(|(s, &h)| (h - c.p.eval_jw(s.im) / c.q.eval_jw(s.im)).norm_sqr())
+            .fold(0.0, f64::max)
+            .sqrt();
         (c.cost.sqrt(), if hmax > 0.0 { emax / hmax } else { emax })
     }
 
