@@ -658,14 +658,17 @@ fn refine(
     let np = theta.len();
     let mut lambda: f64 = 1e-3;
     let mut shifted = Vec::new();
-    for _ in 0..REFINE_ITERATIONS {
+    // A failed evaluation or solve ends the iteration with the best point so far.
+    'iterations: for _ in 0..REFINE_ITERATIONS {
         let rows = r.len();
         let mut jac = Mat::<f64>::zeros(rows + np, np);
         for j in 0..np {
             let h = 1e-7 * theta[j].abs().max(1.0);
             let mut t = theta.clone();
             t[j] += h;
-            eval(&t, &mut shifted)?;
+            if eval(&t, &mut shifted).is_none() {
+                break 'iterations;
+            }
             for (l, (a, b)) in shifted.iter().zip(&r).enumerate() {
                 jac[(l, j)] = (a - b) / h;
             }
@@ -679,7 +682,7 @@ fn refine(
                 let norm: f64 = (0..rows).map(|l| jac[(l, j)].powi(2)).sum::<f64>().sqrt();
                 jac[(rows + j, j)] = lambda.sqrt() * norm.max(1e-12);
             }
-            let step = crate::lstsq::solve(jac.clone(), &rhs)?;
+            let Some(step) = crate::lstsq::solve(jac.clone(), &rhs) else { break 'iterations };
             let t: Vec<f64> = theta.iter().zip(&step).map(|(a, d)| a + d).collect();
             let mut trial = Vec::new();
             match eval(&t, &mut trial) {
