@@ -135,12 +135,18 @@ fn with_different_poles_the_order_is_the_smallest_that_keeps_every_coupling() {
     }
 }
 
-#[test]
-fn the_columns_of_an_identification_share_their_poles() {
+/// The shared-pole data of the reduction tests and their identification (one thread).
+fn shared_pole_identification() -> (crate::MatrixData, pipeline::Identification) {
     let data = super::reduce::shared_pole_data();
     let mut plan = pipeline::Plan::default();
     plan.parallel = false;
     let id = pipeline::run(&data, None, &plan).unwrap();
+    (data, id)
+}
+
+#[test]
+fn the_columns_of_an_identification_share_their_poles() {
+    let (data, id) = shared_pole_identification();
     let full = id.matrix.to_state_space().system.n_states;
     let options = CompactOptions::new(reduce::DEFAULT_TOLERANCE, None);
     let out = columns::columns(&id.fitted(), &data, &options, &|_| true)
@@ -224,10 +230,7 @@ fn a_column_on_common_poles_is_exact_from_few_samples() {
 
 #[test]
 fn a_subsystem_keeps_the_states_its_dofs_drive_and_see_and_their_response() {
-    let data = super::reduce::shared_pole_data();
-    let mut plan = pipeline::Plan::default();
-    plan.parallel = false;
-    let id = pipeline::run(&data, None, &plan).unwrap();
+    let (data, id) = shared_pole_identification();
     let full = id.matrix.to_state_space().system;
     let options = CompactOptions::new(reduce::DEFAULT_TOLERANCE, None);
     let cols = columns::columns(&id.fitted(), &data, &options, &|_| true).unwrap().unwrap();
