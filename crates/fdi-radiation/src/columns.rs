@@ -892,36 +892,48 @@ pub fn columns(
             .find(|c| c.i == t.i && c.k == t.k)
             .map_or(0, |c| c.model.order)
     };
-    let column_outputs = |k: usize| -> (Vec<&Target>, Vec<ColumnOutput>) {
-        let ts: Vec<&Target> = targets.iter().filter(|t| t.k == k).collect();
-        let outs = ts
-            .iter()
-            .map(|t| {
-                let w: Vec<f64> = t.at.iter().map(|&f| grid[f]).collect();
-                ColumnOutput::new(t.i, &w, &t.added_mass, &t.damping, t.a_inf)
-            })
-            .collect();
-        (ts, outs)
-    };
+    /// What one column's fits need, built once: its outputs' samples, the R² pairs of their own
+    /// models, their force DOFs and the sum of their own orders.
+    struct ColumnData {
+        outs: Vec<ColumnOutput>,
+        before: Vec<(f64, f64)>,
+        outputs: Vec<usize>,
+        own: usize,
+    }
+    let per_column: Vec<ColumnData> = ks
+        .iter()
+        .map(|&k| {
+            let ts: Vec<&Target> = targets.iter().filter(|t| t.k == k).collect();
+            let outs = ts
+                .iter()
+                .map(|t| {
+                    let w: Vec<f64> = t.at.iter().map(|&f| grid[f]).collect();
+                    ColumnOutput::new(t.i, &w, &t.added_mass, &t.damping, t.a_inf)
+                })
+                .collect();
+            ColumnData {
+                outs,
+                before: ts.iter().map(|t| t.before).collect(),
+                outputs: ts.iter().map(|t| t.i).collect(),
+                own: ts.iter().map(|t| own_order(t)).sum(),
+            }
+        })
+        .collect();
     // Per column: the orders to try in turn, found lazily from `from` upward.
-    let fit_from = |k: usize, from: usize| -> Option<ColumnFit> {
-        let (ts, outs) = column_outputs(k);
-        let own: usize = ts.iter().map(|t| own_order(t)).sum();
-        let before: Vec<(f64, f64)> = ts.iter().map(|t| t.before).collect();
-        (from.max(2)..own.min(MAX_COLUMN_ORDER + 1))
-            .find_map(|m| fit_meeting(&outs, m, &before, options).map(|(fit, _)| fit))
+    let fit_from = |col: &ColumnData, from: usize| -> Option<ColumnFit> {
+        (from.max(2)..col.own.min(MAX_COLUMN_ORDER + 1))
+            .find_map(|m| fit_meeting(&col.outs, m, &col.before, options).map(|(fit, _)| fit))
     };
-    let mut current: Vec<Option<ColumnFit>> = ks.par_iter().map(|&k| fit_from(k, 2)).collect();
+    let mut current: Vec<Option<ColumnFit>> =
+        per_column.par_iter().map(|col| fit_from(col, 2)).collect();
     for round in 0..3 {
         // Assemble.
         // Per column: k, then its block's A (m × m), B (m), C (n × m) and m.
         type Part = (usize, Vec<f64>, Vec<f64>, Vec<f64>, usize);
         let mut parts: Vec<Part> = Vec::new();
         let mut cols = Vec::new();
-        for (&k, fit) in ks.iter().zip(&current) {
-            let (ts, _) = column_outputs(k);
-            let own: usize = ts.iter().map(|t| own_order(t)).sum();
-            let outputs: Vec<usize> = ts.iter().map(|t| t.i).collect();
+        for ((&k, col), fit) in ks.iter().zip(&per_column).zip(&current) {
+            let (own, outputs) = (col.own, col.outputs.clone());
             match fit {
                 Some(f) => {
                     let ss = f.to_state_space();
@@ -991,10 +1003,10 @@ pub fn columns(
         if round == 2 {
             break;
         }
-        current = ks
+        current = per_column
             .par_iter()
             .zip(&current)
-            .map(|(&k, fit)| fit.as_ref().and_then(|f| fit_from(k, f.order() + 1)))
+            .map(|(col, fit)| fit.as_ref().and_then(|f| fit_from(col, f.order() + 1)))
             .collect();
     }
     Ok(None)

@@ -789,7 +789,6 @@ pub fn run_with_progress(
         notes.push(Note::NotPassive { couplings: not_passive });
     }
     jobs.sort_by_key(|j| (j.i, j.k));
-    let mut matrix = matrix;
     let judge = |job: &mut CouplingJob, matrix: &MatrixModel| {
         if let Some(model) = matrix.model(job.i, job.k) {
             let max_order = job.fixed_order.unwrap_or(plan.options.max_order);
@@ -827,17 +826,11 @@ pub fn run_with_progress(
         outcome?
     } else {
         let outcome = whole_step(&mut notes)?;
-        if let Some(enforced) = &outcome.enforced {
-            judge_all(&mut jobs, enforced);
-        } else {
-            judge_all(&mut jobs, &matrix);
-        }
+        judge_all(&mut jobs, outcome.enforced.as_ref().unwrap_or(&matrix));
         outcome
     };
     let whole_matrix = outcome.whole;
-    if let Some(enforced) = outcome.enforced {
-        matrix = enforced;
-    }
+    let matrix = outcome.enforced.unwrap_or(matrix);
     let mut identification = Identification {
         matrix,
         jobs,

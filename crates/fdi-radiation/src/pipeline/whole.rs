@@ -37,25 +37,12 @@ pub(super) fn run(
     threshold: f64,
     notes: &mut Vec<Note>,
 ) -> Result<Outcome, PlanError> {
-    let mut enforced = None;
-    let whole = test_and_enforce(data, matrix, samples, mode, threshold, notes, &mut enforced)?;
-    Ok(Outcome { whole, enforced })
-}
-
-fn test_and_enforce(
-    data: &MatrixData,
-    matrix: &MatrixModel,
-    samples: &[CouplingSamples<'_>],
-    mode: PassivityMode,
-    threshold: f64,
-    notes: &mut Vec<Note>,
-    enforced: &mut Option<MatrixModel>,
-) -> Result<Option<WholeMatrix>, PlanError> {
+    let untested = Outcome { whole: None, enforced: None };
     if mode == PassivityMode::Ignore {
-        return Ok(None);
+        return Ok(untested);
     }
     let scale = dof_scales(data);
-    let Some(before) = mimo::test(matrix, &scale)? else { return Ok(None) };
+    let Some(before) = mimo::test(matrix, &scale)? else { return Ok(untested) };
     let n_freqs = data.n_freqs();
     let kept: Vec<((usize, usize), Vec<bool>)> = samples
         .iter()
@@ -78,6 +65,7 @@ fn test_and_enforce(
     // The data's minimum is over their samples; the model's lies between them too, so the
     // data-limited target allows 5 % more.
     let target = if data_limited { level.map_or(0.0, |l| DATA_SLACK * l.min) } else { 0.0 };
+    let mut enforced = None;
     let mut whole = WholeMatrix {
         scale,
         before,
@@ -98,7 +86,7 @@ fn test_and_enforce(
                 rejected: None,
                 too_large: Some(states),
             });
-            return Ok(Some(whole));
+            return Ok(Outcome { whole: Some(whole), enforced: None });
         }
         if needed {
             let mut candidate = matrix.clone();
@@ -119,10 +107,10 @@ fn test_and_enforce(
                     rejected,
                     too_large: None,
                 });
-                return Ok(Some(whole));
+                return Ok(Outcome { whole: Some(whole), enforced: None });
             }
             let after = mimo::test(&candidate, &whole.scale)?;
-            *enforced = Some(candidate);
+            enforced = Some(candidate);
             let largest_loss = e
                 .changes
                 .iter()
@@ -148,5 +136,5 @@ fn test_and_enforce(
             too_large: None,
         });
     }
-    Ok(Some(whole))
+    Ok(Outcome { whole: Some(whole), enforced })
 }
