@@ -645,21 +645,20 @@ impl Ctx {
 
     /// `Σ wₗ |H̃ₗ - P̃/Q̃|² / Σ wₗ |H̃ₗ|²` (infinite if the model is not finite on the samples).
     fn cost(&self, q: &Polynomial, p: &Polynomial) -> f64 {
-        // As `cost_with` with the values of `q` computed on the way (no buffer).
-        let mut acc = 0.0;
-        for l in 0..self.len() {
-            let e = self.h[l] - p.eval_jw(self.s[l].im) / q.eval_jw(self.s[l].im);
-            acc += self.sqrt_w[l] * self.sqrt_w[l] * e.norm_sqr();
-        }
-        let c = acc / self.norm;
-        if c.is_finite() { c } else { f64::INFINITY }
+        // The values of `q` computed on the way (no buffer).
+        self.cost_by(p, |l| q.eval_jw(self.s[l].im))
     }
 
     /// As [`Ctx::cost`], given the denominator's values `qv` at the samples.
     fn cost_with(&self, qv: &[Complex64], p: &Polynomial) -> f64 {
+        self.cost_by(p, |l| qv[l])
+    }
+
+    /// The relative cost with the denominator's value at sample `l` given by `q_at(l)`.
+    fn cost_by(&self, p: &Polynomial, q_at: impl Fn(usize) -> Complex64) -> f64 {
         let mut acc = 0.0;
         for l in 0..self.len() {
-            let e = self.h[l] - p.eval_jw(self.s[l].im) / qv[l];
+            let e = self.h[l] - p.eval_jw(self.s[l].im) / q_at(l);
             acc += self.sqrt_w[l] * self.sqrt_w[l] * e.norm_sqr();
         }
         let c = acc / self.norm;
