@@ -210,6 +210,51 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
     read_input(path, Limit::BySignature)
 }
 
+/// Reads the head of a text file: `head_end`, given the bytes read so far, says where the head
+/// ends, if it does. The file is read in growing chunks until it does; the text up to there is
+/// returned with `true`, or the whole file (within the text limit, see [`read_input`]) with
+/// `false` when the head never ends. A long log whose few header values are all that is wanted
+/// is then read only as far as its header.
+///
+/// # Errors
+/// As [`read_input`], naming the path.
+pub(crate) fn read_text_head(
+    path: &Path,
+    head_end: impl Fn(&[u8]) -> Option<usize>,
+) -> Result<(String, bool), ReadError> {
+    const FIRST: usize = 1 << 16;
+    let shown = display_path(path);
+    let io = |e: std::io::Error| ReadError::io(&shown, &e);
+    if std::fs::metadata(path).map_err(io)?.is_dir() {
+        return Err(ReadError::new(ReadErrorKind::Io("is a directory, expected a file".into()))
+            .with_path(&shown));
+    }
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let mut buf: Vec<u8> = Vec::new();
+    let mut want = FIRST;
+    loop {
+        // Each round doubles what has been read, so the head is searched O(log n) times.
+        let before = buf.len();
+        std::io::Read::read_to_end(
+            &mut std::io::Read::take(&mut file, (want - before) as u64),
+            &mut buf,
+        )
+        .map_err(io)?;
+        if let Some(end) = head_end(&buf) {
+            buf.truncate(end);
+            return Ok((decode_owned(buf), true));
+        }
+        if buf.len() < want {
+            return Ok((decode_owned(buf), false));
+        }
+        if buf.len() as u64 > MAX_TEXT_BYTES {
+            return Err(too_large(&shown, MAX_TEXT_BYTES));
+        }
+        want =
+            want.saturating_mul(2).min(usize::try_from(MAX_TEXT_BYTES + 1).unwrap_or(usize::MAX));
+    }
+}
+
 /// Reads a file as text (see [`read_input`]), naming the path on failure.
 pub(crate) fn read_text(path: &Path) -> Result<String, ReadError> {
     Ok(decode_owned(read_input(path, Limit::Text)?))

@@ -114,7 +114,7 @@ pub fn parse_beside(
 ) -> Result<HydroDatabase, ReadError> {
     let mut ctx = Context::from_options(options);
     if let Some(out_path) = path.and_then(|p| sibling(p, "out")) {
-        let out = parse_out(&text::read_text(&out_path)?).map_err(|e| e.with_path(&out_path))?;
+        let out = read_out(&out_path)?;
         ctx.metadata.push(("out_file".into(), out_path.display().to_string()));
         ctx.out_file = Some(out_path.display().to_string());
         ctx.apply_out(&out, options);
@@ -153,6 +153,28 @@ pub fn parse_beside(
 /// ```
 pub fn parse(text: &str, options: &WamitOptions) -> Result<HydroDatabase, ReadError> {
     parse_with(text, Context::from_options(options))
+}
+
+/// The facts of the `.out` at `path` ([`parse_out`]), read from its header alone when the
+/// header gives all four values (version, length scale, gravity, water depth): a log is mostly
+/// results, megabytes of them beside a `.1` of kilobytes, and they are neither read nor
+/// decoded. Bodies are then counted in the header, where WAMIT lists them. A header that leaves
+/// a value unanswered (or a log without a "Wave period" line) is read whole.
+fn read_out(path: &Path) -> Result<OutInfo, ReadError> {
+    let (head, truncated) = text::read_text_head(path, out_header_end)?;
+    let info = parse_out(&head).map_err(|e| e.with_path(path))?;
+    let complete =
+        info.version.is_some() && info.ulen.is_some() && info.g.is_some() && info.depth.is_some();
+    if !truncated || complete {
+        return Ok(info);
+    }
+    parse_out(&text::read_text(path)?).map_err(|e| e.with_path(path))
+}
+
+/// Where the header of a `.out` ends: after the line of its first "Wave period".
+fn out_header_end(bytes: &[u8]) -> Option<usize> {
+    let pos = memchr::memmem::find(bytes, b"Wave period")?;
+    memchr::memchr(b'\n', &bytes[pos..]).map(|p| pos + p + 1)
 }
 
 /// Extracts ULEN, gravity, depth, NBODY and the version from the text of a `.out` log.

@@ -563,3 +563,42 @@ mod out_equivalence {
         }
     }
 }
+
+/// A `.out` is read only as far as its header when the header answers every value: the
+/// results after it (here 120 kB, with bytes that are not UTF-8 and a further "Body number"
+/// line that a reading of the whole log would count) are neither read nor decoded. A header
+/// that leaves a value unanswered sends the reader on through the results, as before.
+#[test]
+fn the_out_is_read_to_its_header_when_the_header_answers_every_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.out");
+    let results = |bytes: &mut Vec<u8>| {
+        for _ in 0..4000 {
+            bytes.extend_from_slice(b"    1   1   1.0E+00   2.0E+00 \xff\xfe\n");
+        }
+        bytes.extend_from_slice(b" Body number: N=   7\n Water depth:   50.0\n");
+    };
+    let header = " WAMIT  Version 7.4\n Gravity:  9.80665   Length scale:  2.0\n \
+                  Water depth:  infinite\n XBODY =  0.0 0.0 0.0 0.0\n Wave period (sec) = 1.0\n";
+    let mut bytes = header.as_bytes().to_vec();
+    results(&mut bytes);
+    std::fs::write(&out, &bytes).unwrap();
+    assert_eq!(
+        read_out(&out).unwrap(),
+        OutInfo {
+            ulen: Some(2.0),
+            g: Some(9.80665),
+            depth: Some(None),
+            nbody: Some(1),
+            version: Some("7.4".into())
+        }
+    );
+    assert_eq!(parse_out(&String::from_utf8_lossy(&bytes)).unwrap().nbody, Some(7));
+
+    // No depth in the header: the whole log is read, the depth found after the results.
+    let mut bytes = header.replace(" Water depth:  infinite\n", "").into_bytes();
+    results(&mut bytes);
+    std::fs::write(&out, &bytes).unwrap();
+    let info = read_out(&out).unwrap();
+    assert_eq!((info.depth, info.nbody), (Some(Some(50.0)), Some(7)));
+}
