@@ -386,6 +386,97 @@ pub const SHARE_TOLERANCE: f64 = 1e-12;
 /// At most this many distinct couplings per signature are compared against (see [`shared_jobs`]).
 const MAX_REPRESENTATIVES: usize = 8;
 
+/// The eigenvalues of the `m × m` Hermitian matrix `h` (row-major), ascending, each once;
+/// `None` when the eigensolver fails.
+///
+/// The whole-matrix test asks this thousands of times of matrices of a few DOFs (a 3 × 3
+/// group of a ship's symmetric DOFs): up to [`JACOBI_MAX_DOFS`] they go to [`jacobi`], which
+/// needs no allocation beyond its copy and is some twenty times cheaper there than the
+/// general solver; larger ones to faer.
+pub(crate) fn hermitian_eigenvalues(h: &[Complex64], m: usize) -> Option<Vec<f64>> {
+    let mut ev = if m <= JACOBI_MAX_DOFS {
+        jacobi(h, m)?
+    } else {
+        Mat::<Complex64>::from_fn(m, m, |r, s| h[r * m + s])
+            .self_adjoint_eigenvalues(Side::Lower)
+            .ok()?
+    };
+    ev.sort_by(f64::total_cmp);
+    Some(ev)
+}
+
+/// Hermitian matrices up to this size take the Jacobi method in [`hermitian_eigenvalues`].
+const JACOBI_MAX_DOFS: usize = 6;
+
+/// The eigenvalues of the `m × m` Hermitian matrix `h` (row-major, only its upper triangle
+/// read) by the cyclic Jacobi method, in no particular order; `None` for a non-finite entry
+/// or no convergence in 30 sweeps (it converges quadratically, in 4 to 6 for these sizes).
+///
+/// Each rotation annihilates `h[p][q] = b e^{jφ}`: with `D = diag(1, e^{−jφ})` on `(p, q)` the
+/// pair is the real `[[a, b], [b, d]]`, which the real rotation with `t = tan θ`,
+/// `t² + 2ζt − 1 = 0`, `ζ = (d − a)/(2b)` (the root of smaller modulus) diagonalises to
+/// `a − tb`, `d + tb`. The rotations are unitary, so the eigenvalues are those of `h` to
+/// within a few ulps of its norm.
+fn jacobi(h: &[Complex64], m: usize) -> Option<Vec<f64>> {
+    let mut a: Vec<Complex64> = (0..m * m)
+        .map(|rs| {
+            let (r, s) = (rs / m, rs % m);
+            if r <= s { h[rs] } else { h[s * m + r].conj() }
+        })
+        .collect();
+    for r in 0..m {
+        a[r * m + r].im = 0.0;
+    }
+    if a.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
+        return None;
+    }
+    let norm2: f64 = a.iter().map(|v| v.norm_sqr()).sum();
+    let off2 = |a: &[Complex64]| -> f64 {
+        (0..m).flat_map(|r| (r + 1..m).map(move |s| a[r * m + s].norm_sqr())).sum()
+    };
+    let diagonal = |a: &[Complex64]| (0..m).map(|r| a[r * m + r].re).collect();
+    for _ in 0..30 {
+        // Off-diagonal mass below 1e-16 of the norm: the eigenvalues are the diagonal to
+        // within (1e-16 ‖h‖)² over their gaps.
+        if off2(&a) <= 1e-32 * norm2 {
+            return Some(diagonal(&a));
+        }
+        for p in 0..m {
+            for q in p + 1..m {
+                let hpq = a[p * m + q];
+                let b = hpq.norm();
+                if b * b <= 1e-36 * norm2 {
+                    continue;
+                }
+                let phase = hpq / b;
+                let (app, aqq) = (a[p * m + p].re, a[q * m + q].re);
+                let zeta = (aqq - app) / (2.0 * b);
+                let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
+                let c = 1.0 / t.hypot(1.0);
+                let s = t * c;
+                // V = D R on (p, q): V_pp = c, V_qp = −s e^{−jφ}, V_pq = s, V_qq = c e^{−jφ};
+                // A ← V^H A V, columns first, then rows.
+                let e = phase.conj();
+                for k in 0..m {
+                    let (xp, xq) = (a[k * m + p], a[k * m + q]);
+                    a[k * m + p] = xp * c - xq * e * s;
+                    a[k * m + q] = xp * s + xq * e * c;
+                }
+                for k in 0..m {
+                    let (yp, yq) = (a[p * m + k], a[q * m + k]);
+                    a[p * m + k] = yp * c - yq * e.conj() * s;
+                    a[q * m + k] = yp * s + yq * e.conj() * c;
+                }
+                a[p * m + p] = Complex64::new(app - t * b, 0.0);
+                a[q * m + q] = Complex64::new(aqq + t * b, 0.0);
+                a[p * m + q] = Complex64::new(0.0, 0.0);
+                a[q * m + p] = Complex64::new(0.0, 0.0);
+            }
+        }
+    }
+    (off2(&a) <= 1e-24 * norm2).then(|| diagonal(&a))
+}
+
 /// For each job, the earlier job whose coupling it repeats and the sign between them
 /// (`+1` or `−1`; `−1` only between off-diagonal couplings), or `None`.
 ///
@@ -394,16 +485,6 @@ const MAX_REPRESENTATIVES: usize = 8;
 /// largest magnitudes up to that sign. Candidates are found by hashing a coarse signature, so
 /// the cost is linear in the number of couplings; a pair whose signature rounds apart is
 /// simply not shared.
-/// The eigenvalues of the `m × m` Hermitian matrix `h` (row-major), ascending, each once;
-/// `None` when the eigensolver fails.
-pub(crate) fn hermitian_eigenvalues(h: &[Complex64], m: usize) -> Option<Vec<f64>> {
-    let mut ev = Mat::<Complex64>::from_fn(m, m, |r, s| h[r * m + s])
-        .self_adjoint_eigenvalues(Side::Lower)
-        .ok()?;
-    ev.sort_by(f64::total_cmp);
-    Some(ev)
-}
-
 fn shared_jobs(
     data: &MatrixData,
     jobs: &[(usize, usize, Option<&CouplingOverride>)],

@@ -135,9 +135,18 @@ impl StateSpace {
     /// a 1×1 block `a` contributes `c b / (jω − a)`, a rotation block `[[σ, ω₀], [−ω₀, σ]]`
     /// has `(sI − A)⁻¹ = [[s − σ, ω₀], [−ω₀, s − σ]] / ((s − σ)² + ω₀²)`.
     fn eval_blocks(&self, blocks: &[(usize, usize)], omega: f64) -> Vec<Complex64> {
+        let mut out = vec![Complex64::new(0.0, 0.0); self.d.len()];
+        self.eval_blocks_into(blocks, omega, &mut out);
+        out
+    }
+
+    /// [`Self::eval_blocks`] into `out` (`n_outputs × n_inputs`, row-major), which it overwrites.
+    fn eval_blocks_into(&self, blocks: &[(usize, usize)], omega: f64, out: &mut [Complex64]) {
         let n = self.n_states;
         let (m, p) = (self.n_inputs, self.n_outputs);
-        let mut out: Vec<Complex64> = self.d.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+        for (o, &v) in out.iter_mut().zip(&self.d) {
+            *o = Complex64::new(v, 0.0);
+        }
         let s = Complex64::new(0.0, omega);
         for &(start, size) in blocks {
             if size == 1 {
@@ -172,7 +181,6 @@ impl StateSpace {
                 }
             }
         }
-        out
     }
 
     /// `C (jωI − A)⁻¹ B + D` by LU with partial pivoting, for any `A`.
@@ -212,6 +220,21 @@ impl StateSpace {
         let n = self.n_states;
         if n == 0 {
             return Ok(Vec::new());
+        }
+        if let Some(blocks) = diagonal_blocks(n, &self.a) {
+            // Modal and assembled systems: the eigenvalues of each 1×1 or rotation block.
+            let mut out = Vec::with_capacity(n);
+            for (start, size) in blocks {
+                let sigma = self.a[start * n + start];
+                if size == 1 {
+                    out.push(Complex64::new(sigma, 0.0));
+                } else {
+                    let w = self.a[start * n + start + 1].abs();
+                    out.push(Complex64::new(sigma, w));
+                    out.push(Complex64::new(sigma, -w));
+                }
+            }
+            return Ok(out);
         }
         let a = Mat::<f64>::from_fn(n, n, |i, j| self.a[i * n + j]);
         a.eigenvalues().map_err(|_| fdi_fit::PolyError::NoConvergence { degree: n })
@@ -364,14 +387,20 @@ fn reproduction_error(ss: &StateSpace, kernel: &RationalFunction, poles: &[Compl
     let hi = mags.iter().copied().fold(0.0, f64::max);
     let (lo, hi) = if lo.is_finite() && hi > 0.0 { (lo * 1e-2, hi * 1e2) } else { (1e-3, 1e3) };
     let grid = log_grid(lo, hi, 200);
-    let response = ss.frequency_response(&grid);
-    let (mut emax, mut kmax) = (0.0f64, 0.0f64);
-    for (&w, h) in grid.iter().zip(&response) {
+    let blocks = diagonal_blocks(ss.n_states, &ss.a);
+    // Squared moduli, one square root at the end: this check runs at every realisation.
+    let (mut e2, mut k2) = (0.0f64, 0.0f64);
+    let mut h = [Complex64::new(0.0, 0.0)];
+    for &w in &grid {
+        match &blocks {
+            Some(b) => ss.eval_blocks_into(b, w, &mut h),
+            None => h[0] = ss.eval_lu(w)[0],
+        }
         let k = kernel.eval_jw(w);
-        let h = h[0];
-        emax = emax.max((h - k).norm());
-        kmax = kmax.max(k.norm());
+        e2 = e2.max((h[0] - k).norm_sqr());
+        k2 = k2.max(k.norm_sqr());
     }
+    let (emax, kmax) = (e2.sqrt(), k2.sqrt());
     if kmax > 0.0 { emax / kmax } else { emax }
 }
 

@@ -132,7 +132,7 @@ const SEGMENT_SERIES: f64 = 0.02;
 
 /// On a uniform time grid the node phases are advanced by rotation and recomputed exactly
 /// every this many steps (the rotation's rounding grows by about one ulp per step).
-const RESYNC: usize = 16;
+const RESYNC: usize = 64;
 
 /// The step of `t` if it is uniform, non-negative and increasing to within rounding
 /// (`|t_k − t_0 − k Δt| ≤ 1e-14 max|t|`), as [`time_grid`] makes it.

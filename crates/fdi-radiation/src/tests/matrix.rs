@@ -314,3 +314,55 @@ fn hermitian_eigenvalues_are_those_of_the_complex_matrix() {
         assert!((got - want).abs() < 1e-14, "{ev:?}");
     }
 }
+
+/// The small-matrix path (Jacobi, up to 6 DOFs) gives the general solver's eigenvalues: on
+/// random Hermitian matrices of every size it takes, and on matrices of known eigenvalues
+/// with a double one and one 1e-12 of the others (a group just at the edge of passivity),
+/// which it must resolve to the norm's rounding, not lose.
+#[test]
+fn small_hermitian_eigenvalues_agree_with_the_general_solver() {
+    use crate::Complex64;
+    use faer::Mat;
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut uniform = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let general = |h: &[Complex64], m: usize| {
+        let mut ev = Mat::<Complex64>::from_fn(m, m, |r, s| h[r * m + s])
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .unwrap();
+        ev.sort_by(f64::total_cmp);
+        ev
+    };
+    for m in 1..=6 {
+        for _ in 0..50 {
+            let x: Vec<Complex64> =
+                (0..m * m).map(|_| Complex64::new(uniform(), uniform())).collect();
+            // A Hermitian matrix, and a unitary Q from the QR of a random one.
+            let h: Vec<Complex64> =
+                (0..m * m).map(|rs| x[rs] + x[(rs % m) * m + rs / m].conj()).collect();
+            let got = crate::matrix::hermitian_eigenvalues(&h, m).unwrap();
+            let want = general(&h, m);
+            let norm = h.iter().map(|v| v.norm_sqr()).sum::<f64>().sqrt();
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() <= 1e-14 * norm, "m = {m}: {got:?} vs {want:?}");
+            }
+            let q = Mat::<Complex64>::from_fn(m, m, |r, s| x[r * m + s]).qr().compute_Q();
+            let known: Vec<f64> = (0..m).map(|r| [1.0, 1.0, 1e-12, -0.5, 2.0, -3.0][r]).collect();
+            let d = Mat::<Complex64>::from_fn(m, m, |r, s| {
+                Complex64::new(if r == s { known[r] } else { 0.0 }, 0.0)
+            });
+            let qdq = &q * &d * q.adjoint();
+            let h: Vec<Complex64> = (0..m * m).map(|rs| qdq[(rs / m, rs % m)]).collect();
+            let got = crate::matrix::hermitian_eigenvalues(&h, m).unwrap();
+            let mut want = known.clone();
+            want.sort_by(f64::total_cmp);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() <= 1e-14, "m = {m}: {got:?} vs {want:?}");
+            }
+        }
+    }
+}
