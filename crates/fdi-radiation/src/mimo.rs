@@ -170,7 +170,7 @@ struct Group<'a> {
     /// with the geometric mean of its pole magnitudes.
     system: Option<(&'a StateSpace, f64)>,
     /// `K(jω)` of `system`, its block structure found once.
-    eval: Option<Box<dyn Fn(f64) -> Vec<Complex64> + 'a>>,
+    eval: Option<Box<dyn Fn(f64) -> Vec<Complex64> + Send + Sync + 'a>>,
 }
 
 /// The DOFs of the identified couplings, when every one of them has its diagonal coupling (a
@@ -537,18 +537,38 @@ impl Group<'_> {
 ///
 /// [`RadiationError::Eigensolver`] when QZ or a Hermitian eigenproblem fails.
 pub fn test(model: &MatrixModel, scale: &[f64]) -> Result<Option<MimoTest>, RadiationError> {
+    test_in(model, scale, false)
+}
+
+/// [`test()`], the groups of coupled DOFs (independent eigenproblems: a ship's symmetric and
+/// antisymmetric DOFs are two) tested in parallel when `parallel` is set.
+pub(crate) fn test_in(
+    model: &MatrixModel,
+    scale: &[f64],
+    parallel: bool,
+) -> Result<Option<MimoTest>, RadiationError> {
     let Some(dofs) = testable_dofs(model) else { return Ok(None) };
     let groups = groups(model, scale);
     if groups.iter().any(|g| g.m() > MAX_TEST_DOFS) {
         return Ok(None);
     }
+    let one = |g: &Group<'_>| -> Option<(Vec<f64>, Vec<MimoBand>)> {
+        let c = g.crossings()?;
+        let b = g.bands(&c);
+        Some((c, b))
+    };
+    let results: Vec<Option<(Vec<f64>, Vec<MimoBand>)>> = if parallel && groups.len() > 1 {
+        use rayon::prelude::*;
+        groups.par_iter().map(one).collect()
+    } else {
+        groups.iter().map(one).collect()
+    };
     let mut crossings = Vec::new();
     let mut bands: Vec<MimoBand> = Vec::new();
-    let mut exact = true;
-    for g in groups {
-        exact &= g.n_states() <= MAX_EXACT_STATES;
-        let c = g.crossings().ok_or(RadiationError::Eigensolver { omega: f64::NAN })?;
-        bands.extend(g.bands(&c));
+    let exact = groups.iter().all(|g| g.n_states() <= MAX_EXACT_STATES);
+    for r in results {
+        let (c, b) = r.ok_or(RadiationError::Eigensolver { omega: f64::NAN })?;
+        bands.extend(b);
         crossings.extend(c);
     }
     crossings.sort_by(f64::total_cmp);

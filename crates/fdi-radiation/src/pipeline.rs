@@ -816,7 +816,15 @@ pub fn run_with_progress(
     let samples: Vec<CouplingSamples<'_>> =
         kept.iter().map(|(i, k, kept)| CouplingSamples { i: *i, k: *k, kept }).collect();
     let whole_step = |notes: &mut Vec<Note>| {
-        whole::run(data, &matrix, &samples, plan.passivity, plan.options.r2_threshold, notes)
+        whole::run(
+            data,
+            &matrix,
+            &samples,
+            plan.passivity,
+            plan.options.r2_threshold,
+            plan.parallel,
+            notes,
+        )
     };
     let outcome = if plan.parallel && plan.passivity != PassivityMode::Enforce {
         // Only enforcement changes models: otherwise the verdicts are judged during the

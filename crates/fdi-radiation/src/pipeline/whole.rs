@@ -28,13 +28,15 @@ pub(super) struct Outcome {
 
 /// Tests `matrix` as a whole and, with [`PassivityMode::Enforce`], makes it passive (only then is
 /// [`Outcome::enforced`] given); pushes the notes. `samples` are the kept samples of each
-/// coupling, sorted by `(i, k)`.
+/// coupling, sorted by `(i, k)`; `parallel` lets the whole-matrix test run its groups of coupled
+/// DOFs in parallel.
 pub(super) fn run(
     data: &MatrixData,
     matrix: &MatrixModel,
     samples: &[CouplingSamples<'_>],
     mode: PassivityMode,
     threshold: f64,
+    parallel: bool,
     notes: &mut Vec<Note>,
 ) -> Result<Outcome, PlanError> {
     let untested = Outcome { whole: None, enforced: None };
@@ -42,7 +44,7 @@ pub(super) fn run(
         return Ok(untested);
     }
     let scale = dof_scales(data);
-    let Some(before) = mimo::test(matrix, &scale)? else { return Ok(untested) };
+    let Some(before) = mimo::test_in(matrix, &scale, parallel)? else { return Ok(untested) };
     let n_freqs = data.n_freqs();
     let kept: Vec<((usize, usize), Vec<bool>)> = samples
         .iter()
@@ -109,7 +111,7 @@ pub(super) fn run(
                 });
                 return Ok(Outcome { whole: Some(whole), enforced: None });
             }
-            let after = mimo::test(&candidate, &whole.scale)?;
+            let after = mimo::test_in(&candidate, &whole.scale, parallel)?;
             enforced = Some(candidate);
             let largest_loss = e
                 .changes
