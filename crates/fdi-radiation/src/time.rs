@@ -76,6 +76,15 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
     // takes the closed form, whose first term telescopes (see `segment`).
     let slope: Vec<f64> = (0..nw - 1).map(|s| (b[s + 1] - b[s]) / (w[s + 1] - w[s])).collect();
     let h_min = w.windows(2).map(|p| p[1] - p[0]).fold(f64::INFINITY, f64::min);
+    // Summation by parts: Σ_s m_s (cos_{s+1} − cos_s) = Σ_l μ_l cos_l, μ_l = m_{l−1} − m_l
+    // (no slope outside the nodes), one product per node and time.
+    let mu: Vec<f64> = (0..nw)
+        .map(|l| {
+            let before = if l > 0 { slope[l - 1] } else { 0.0 };
+            let after = slope.get(l).copied().unwrap_or(0.0);
+            before - after
+        })
+        .collect();
     let (mut sn, mut cs) = (vec![0.0; nw], vec![0.0; nw]);
     let step = uniform_step(t);
     // On a uniform grid the (sin, cos) of every node advance by one rotation per time step
@@ -88,24 +97,22 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
         .enumerate()
         .map(|(k, &ti)| {
             let ti = ti.abs();
+            let closed = h_min * ti >= SEGMENT_SERIES;
             // sin and cos at every node once per time; each segment uses its two end points.
+            let mut curvature = None;
             if step.is_some() && k % RESYNC != 0 {
-                let rot = rot_s.iter().zip(&rot_c);
-                for ((s, c), (&rs, &rc)) in sn.iter_mut().zip(cs.iter_mut()).zip(rot) {
-                    (*s, *c) = (*s * rc + *c * rs, *c * rc - *s * rs);
-                }
+                let kernel = Rotate { sn: &mut sn, cs: &mut cs, rs: &rot_s, rc: &rot_c, mu: &mu };
+                let dot = pulp::Arch::new().dispatch(kernel);
+                curvature = closed.then_some(dot);
             } else {
                 for l in 0..nw {
                     (sn[l], cs[l]) = (w[l] * ti).sin_cos();
                 }
             }
-            let mut acc = if h_min * ti >= SEGMENT_SERIES {
+            let mut acc = if closed {
                 // Σ (b₊ sin₊ − b sin)/t telescopes; Σ m (cos₊ − cos)/t² remains.
-                let curvature: f64 = slope
-                    .iter()
-                    .zip(cs.iter().zip(&cs[1..]))
-                    .map(|(m, (c0, c1))| m * (c1 - c0))
-                    .sum();
+                let curvature = curvature
+                    .unwrap_or_else(|| mu.iter().zip(&cs).map(|(m, c)| m * c).sum::<f64>());
                 (b[nw - 1] * sn[nw - 1] - b[0] * sn[0]) / ti + curvature / (ti * ti)
             } else {
                 (0..nw - 1)
@@ -124,6 +131,48 @@ fn cosine_transform(omega: &[f64], damping: &[f64], t: &[f64], tail: Tail<'_>) -
             2.0 / PI * acc
         })
         .collect()
+}
+
+/// One time step of the rotated node phases, `(sin, cos) ← (sin, cos)` rotated by
+/// `(rs, rc)` at every node, and `Σ μ cos` of the rotated cosines, in SIMD registers (the step
+/// of every K(t) on a uniform grid: a few hundred nodes, hundreds of times per coupling).
+struct Rotate<'a> {
+    sn: &'a mut [f64],
+    cs: &'a mut [f64],
+    rs: &'a [f64],
+    rc: &'a [f64],
+    mu: &'a [f64],
+}
+
+impl pulp::WithSimd for Rotate<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> f64 {
+        let Rotate { sn, cs, rs, rc, mu } = self;
+        let (hs, ts) = S::as_mut_simd_f64s(sn);
+        let (hc, tc) = S::as_mut_simd_f64s(cs);
+        let (hrs, trs) = S::as_simd_f64s(rs);
+        let (hrc, trc) = S::as_simd_f64s(rc);
+        let (hmu, tmu) = S::as_simd_f64s(mu);
+        let mut acc = simd.splat_f64s(0.0);
+        for ((((s, c), &a), &b), &m) in hs.iter_mut().zip(hc.iter_mut()).zip(hrs).zip(hrc).zip(hmu)
+        {
+            let (s0, c0) = (*s, *c);
+            *s = simd.mul_add_e_f64s(s0, b, simd.mul_f64s(c0, a));
+            *c = simd.mul_add_e_f64s(c0, b, simd.neg_f64s(simd.mul_f64s(s0, a)));
+            acc = simd.mul_add_e_f64s(m, *c, acc);
+        }
+        let mut tail = 0.0;
+        for ((((s, c), &a), &b), &m) in ts.iter_mut().zip(tc.iter_mut()).zip(trs).zip(trc).zip(tmu)
+        {
+            let (s0, c0) = (*s, *c);
+            *s = s0.mul_add(b, c0 * a);
+            *c = c0.mul_add(b, -(s0 * a));
+            tail += m * *c;
+        }
+        simd.reduce_sum_f64s(acc) + tail
+    }
 }
 
 /// Below this `h t` a segment is integrated by its Taylor expansion instead of the closed form
