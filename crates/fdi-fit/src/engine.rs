@@ -379,9 +379,8 @@ struct Ctx {
     s: Vec<Complex64>,
     h: Vec<Complex64>,
     sqrt_w: Vec<f64>,
-    /// `powers[l][k] = s̃ₗᵏ` for `k = 0..=max_degree`.
-    powers: Vec<Vec<Complex64>>,
-    /// The same by degree, `by_degree[k][l] = s̃ₗᵏ`: the columns of the least-squares matrices.
+    /// The powers by degree, `by_degree[k][l] = s̃ₗᵏ` for `k = 0..=max_degree`: the columns of
+    /// the least-squares matrices.
     by_degree: Vec<Vec<Complex64>>,
     /// `Σ wₗ |H̃ₗ|²`, the normalisation of the relative cost.
     norm: f64,
@@ -421,24 +420,18 @@ impl Ctx {
         let s: Vec<Complex64> = omega.iter().map(|&w| Complex64::new(0.0, w / w0)).collect();
         let h: Vec<Complex64> = data.response().iter().map(|&v| v / h0).collect();
         let sqrt_w: Vec<f64> = data.weights().iter().map(|w| w.sqrt()).collect();
-        let powers: Vec<Vec<Complex64>> = s
-            .iter()
-            .map(|&sl| {
-                let mut v = Vec::with_capacity(max_degree + 1);
-                let mut acc = Complex64::new(1.0, 0.0);
-                for _ in 0..=max_degree {
-                    v.push(acc);
-                    acc *= sl;
-                }
-                v
-            })
-            .collect();
         let norm = h.iter().zip(&sqrt_w).map(|(h, sw)| sw * sw * h.norm_sqr()).sum::<f64>();
-        let by_degree: Vec<Vec<Complex64>> =
-            (0..=max_degree).map(|k| powers.iter().map(|p| p[k]).collect()).collect();
+        // Degree by degree, each the previous times s̃ (the same products, in the same order,
+        // as a running power per sample).
+        let mut by_degree: Vec<Vec<Complex64>> = Vec::with_capacity(max_degree + 1);
+        by_degree.push(vec![Complex64::new(1.0, 0.0); s.len()]);
+        for k in 1..=max_degree {
+            let next = by_degree[k - 1].iter().zip(&s).map(|(p, &sl)| p * sl).collect();
+            by_degree.push(next);
+        }
         let norm = if norm > 0.0 { norm } else { 1.0 };
         let work = RefCell::new(SPARE.with(Cell::take).unwrap_or_default());
-        Ctx { w0, h0, s, h, sqrt_w, powers, by_degree, norm, work }
+        Ctx { w0, h0, s, h, sqrt_w, by_degree, norm, work }
     }
 
     fn len(&self) -> usize {
@@ -485,19 +478,19 @@ impl Ctx {
         let mut b = vec![0.0; rows];
         for l in 0..self.len() {
             let c = self.sqrt_w[l] / qprev[l].norm();
-            let pw = &self.powers[l];
+            let pw = |k: usize| self.by_degree[k][l];
             let hl = self.h[l] * c;
             for k in 0..n {
-                let v = hl * pw[k];
+                let v = hl * pw(k);
                 a.set(2 * l, k, v.re);
                 a.set(2 * l + 1, k, v.im);
             }
             for k in 0..np {
-                let v = -pw[k + z] * c;
+                let v = -pw(k + z) * c;
                 a.set(2 * l, n + k, v.re);
                 a.set(2 * l + 1, n + k, v.im);
             }
-            let r = -hl * pw[n];
+            let r = -hl * pw(n);
             b[2 * l] = r.re;
             b[2 * l + 1] = r.im;
         }
@@ -708,13 +701,13 @@ impl Ctx {
                 rhs[2 * l + 1] = -r.im;
                 let dq = pv / (qv * qv) * sw;
                 for k in 0..n {
-                    let v = dq * self.powers[l][k];
+                    let v = dq * self.by_degree[k][l];
                     jac.set(2 * l, k, v.re);
                     jac.set(2 * l + 1, k, v.im);
                 }
                 let dp = -Complex64::new(sw, 0.0) / qv;
                 for k in 0..np {
-                    let v = dp * self.powers[l][k + z];
+                    let v = dp * self.by_degree[k + z][l];
                     jac.set(2 * l, n + k, v.re);
                     jac.set(2 * l + 1, n + k, v.im);
                 }
