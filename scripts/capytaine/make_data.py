@@ -4,6 +4,7 @@
 Usage (from the repository root or anywhere):
 
     /work/venv/bin/python scripts/capytaine/make_data.py [--only demo|fixtures|dirty] [--plot DIR]
+    /work/venv/bin/python scripts/capytaine/make_data.py --only speed [--out DIR]
 
 Outputs (see scripts/capytaine/README.md for what each file is):
 
@@ -23,6 +24,9 @@ Outputs (see scripts/capytaine/README.md for what each file is):
     tests/data/dirty/axisymmetric_float.nc             yaw and symmetry-forbidden couplings = noise
     tests/data/dirty/coarse_gap.nc                     demo hull, 14 freqs with a gap 0.5 -> 1.2 rad/s
 (`--only dirty`: run with OMP_NUM_THREADS=1; tests/data/dirty/README.md has the measured quirks)
+`--only speed` writes DIR/two_body_wec_260.nc (default DIR speed-data, not committed): the
+two-body device at 260 frequencies over its band, the 12-DOF file of the speed measurements
+(benches/README.md).
 
 Every file is written with Capytaine's own `cpt.export_dataset` (or `export_to_wamit`), the
 engine being chosen through xarray's `netcdf_engine_order` option exactly as xarray would choose
@@ -100,7 +104,8 @@ def write_netcdf(ds: xr.Dataset, path: Path, kind: str) -> None:
     if magic != expected:
         raise RuntimeError(f"{path}: expected magic {expected!r}, got {magic!r}")
     tmp.replace(path)
-    print(f"wrote {path.relative_to(REPO)} ({path.stat().st_size} bytes, {kind})")
+    shown = path.resolve().relative_to(REPO) if path.resolve().is_relative_to(REPO) else path
+    print(f"wrote {shown} ({path.stat().st_size} bytes, {kind})")
 
 
 # --------------------------------------------------------------------------------------------
@@ -471,6 +476,28 @@ def irregular_report(ds_nolid, ds_lid, bands, label, half_width=0.1, tol=0.05):
                   f"{np.abs(x0 - x1).max() / scale:.3g} x max|lid|")
 
 
+def two_body_wec() -> cpt.Multibody:
+    """The two-body device of `two_body_wec.nc` (see `make_dirty`)."""
+    n = WEC_N
+    float_hull = axisymmetric_mesh([((10.0, 0.0), 2), ((10.0, -2.0), 5), ((5.0, -2.0), 2),
+                                    ((5.0, 0.0), 0)], n, "float")
+    float_lid = axisymmetric_mesh([((10.0, 0.0), 5), ((5.0, 0.0), 0)], n, "float_lid")
+    spar_hull = axisymmetric_mesh([((3.0, 0.0), 4), ((3.0, -4.0), 6), ((3.0, -29.0), 4),
+                                   ((12.0, -29.0), 1), ((12.0, -30.0), 5), ((0.0, -30.0), 0)],
+                                  n, "spar")
+    spar_lid = axisymmetric_mesh([((3.0, 0.0), 3), ((0.0, 0.0), 0)], n, "spar_lid")
+    wec = cpt.Multibody([
+        symmetric_rigid_body(float_hull, float_lid, name="float",
+                             rotation_center=(0.0, 0.0, -1.0), center_of_mass=(0.0, 0.0, -1.0)),
+        symmetric_rigid_body(spar_hull, spar_lid, name="spar",
+                             rotation_center=(0.0, 0.0, -20.0), center_of_mass=(0.0, 0.0, -20.0)),
+    ], name="two_body_wec")
+    for m in (float_hull, spar_hull):
+        print(f"[two_body_wec] {m.name}: {m.nb_faces} panels, max radius "
+              f"{m.merged().faces_radiuses.max():.3f} m")
+    return wec
+
+
 def make_dirty(plot_dir: Path | None) -> None:
     DIRTY_DIR.mkdir(parents=True, exist_ok=True)
     timings = {}
@@ -510,23 +537,7 @@ def make_dirty(plot_dir: Path | None) -> None:
     #    (column R 3 m down to z = -29 m, heave plate R 12 m, z = -29..-30 m), coaxial,
     #    2 m annular gap of open free surface between them; lids on both bodies.
     t0 = time.perf_counter()
-    n = WEC_N
-    float_hull = axisymmetric_mesh([((10.0, 0.0), 2), ((10.0, -2.0), 5), ((5.0, -2.0), 2),
-                                    ((5.0, 0.0), 0)], n, "float")
-    float_lid = axisymmetric_mesh([((10.0, 0.0), 5), ((5.0, 0.0), 0)], n, "float_lid")
-    spar_hull = axisymmetric_mesh([((3.0, 0.0), 4), ((3.0, -4.0), 6), ((3.0, -29.0), 4),
-                                   ((12.0, -29.0), 1), ((12.0, -30.0), 5), ((0.0, -30.0), 0)],
-                                  n, "spar")
-    spar_lid = axisymmetric_mesh([((3.0, 0.0), 3), ((0.0, 0.0), 0)], n, "spar_lid")
-    wec = cpt.Multibody([
-        symmetric_rigid_body(float_hull, float_lid, name="float",
-                             rotation_center=(0.0, 0.0, -1.0), center_of_mass=(0.0, 0.0, -1.0)),
-        symmetric_rigid_body(spar_hull, spar_lid, name="spar",
-                             rotation_center=(0.0, 0.0, -20.0), center_of_mass=(0.0, 0.0, -20.0)),
-    ], name="two_body_wec")
-    for m in (float_hull, spar_hull):
-        print(f"[two_body_wec] {m.name}: {m.nb_faces} panels, max radius "
-              f"{m.merged().faces_radiuses.max():.3f} m")
+    wec = two_body_wec()
     ds_wec = solve(wec, {"omega": WEC_OMEGAS, "water_depth": [np.inf], "rho": [RHO], "g": [G]},
                    "two_body_wec")
     write_netcdf(ds_wec, DIRTY_DIR / "two_body_wec.nc", "nc3")
@@ -620,6 +631,20 @@ def make_dirty(plot_dir: Path | None) -> None:
 # --------------------------------------------------------------------------------------------
 # Checks and summaries
 # --------------------------------------------------------------------------------------------
+
+def make_speed(out_dir: Path) -> None:
+    """The two-body device of `two_body_wec.nc` at 260 frequencies over its band (0.04..1.992
+    rad/s), radiation only: the 12-DOF, 260-frequency file of fdi's speed target (issue 12).
+    Not committed (616 kB); written to `out_dir`."""
+    t0 = time.perf_counter()
+    omegas = np.linspace(WEC_OMEGAS[0], WEC_OMEGAS[-1], 260)
+    ds = solve(two_body_wec(), {"omega": omegas, "water_depth": [np.inf], "rho": [RHO], "g": [G]},
+               "two_body_wec_260")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_netcdf(ds, out_dir / "two_body_wec_260.nc", "nc3")
+    print(f"[two_body_wec_260] {len(omegas)} frequencies {omegas[0]:.3f}..{omegas[-1]:.3f} rad/s, "
+          f"{time.perf_counter() - t0:.1f} s")
+
 
 def omega_axis(ds):
     """The omega values along the main frequency dimension, and that dimension's name."""
@@ -722,7 +747,11 @@ def plot_couplings(ds, path, label, pairs=(("Heave", "Heave"), ("Heave", "Pitch"
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", choices=["demo", "fixtures", "dirty"], help="generate only this part")
+    parser.add_argument("--only", choices=["demo", "fixtures", "dirty", "speed"],
+                        help="generate only this part (speed: the 260-frequency two-body file, "
+                             "only when asked for, to --out)")
+    parser.add_argument("--out", type=Path, default=Path("speed-data"), metavar="DIR",
+                        help="directory of the speed file (default speed-data)")
     parser.add_argument("--plot", type=Path, metavar="DIR",
                         help="also plot key couplings to PNG files in DIR (needs matplotlib)")
     args = parser.parse_args(argv)
@@ -736,6 +765,8 @@ def main(argv=None) -> int:
         make_fixtures(args.plot)
     if args.only in (None, "dirty"):
         make_dirty(args.plot)
+    if args.only == "speed":
+        make_speed(args.out)
     print(f"total {time.perf_counter() - t0:.1f} s")
     return 0
 
