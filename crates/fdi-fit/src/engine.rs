@@ -73,27 +73,23 @@ pub fn fit(data: &FrequencyResponse, options: &FitOptions) -> Result<crate::Fit,
         termination = term;
     }
 
-    let scaled_poles = best.q.roots()?;
-    let stable = scaled_poles.iter().all(|p| p.re < 0.0);
-    let poles = scaled_poles.iter().map(|p| p * ctx.w0).collect();
+    // The Routh test, not the roots: most callers never ask for the poles (`Fit::poles`).
+    let stable = best.q.is_hurwitz();
     let model = ctx.unscale(&best.p, &best.q);
     let (rms, max) = ctx.errors(&best);
-    Ok(crate::Fit {
-        model,
-        poles,
-        report: FitReport {
-            method: options.method,
-            termination,
-            iterations,
-            cost_history: history,
-            rms_rel_error: rms,
-            max_rel_error: max,
-            condition: last_condition,
-            rank_deficient,
-            n_reflected_poles: n_reflected,
-            stable,
-        },
-    })
+    let report = FitReport {
+        method: options.method,
+        termination,
+        iterations,
+        cost_history: history,
+        rms_rel_error: rms,
+        max_rel_error: max,
+        condition: last_condition,
+        rank_deficient,
+        n_reflected_poles: n_reflected,
+        stable,
+    };
+    Ok(crate::Fit::new(model, report, best.q, ctx.w0))
 }
 
 /// `n` starting poles spread over the band `[omega_min, omega_max]` (rad/s), the starting poles

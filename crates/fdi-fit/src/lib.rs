@@ -211,10 +211,33 @@ impl FitOptions {
 pub struct Fit {
     /// `P(s)/Q(s)` in the original frequency variable, `Q` monic.
     pub model: RationalFunction,
-    /// Roots of `Q` (computed in the scaled variable, which is better conditioned).
-    pub poles: Vec<Complex64>,
     /// Diagnostics.
     pub report: FitReport,
+    /// `Q` in the scaled variable `s/ω₀`, and `ω₀`: the roots are found there ([`Fit::poles`]).
+    scaled_den: (Polynomial, f64),
+}
+
+impl Fit {
+    pub(crate) fn new(
+        model: RationalFunction,
+        report: FitReport,
+        scaled_den: Polynomial,
+        w0: f64,
+    ) -> Self {
+        Fit { model, report, scaled_den: (scaled_den, w0) }
+    }
+
+    /// The roots of `Q`, rad/s, computed in the scaled variable, which is better conditioned.
+    /// A fit does not compute them itself: a caller that refits the numerator or moves the
+    /// poles (fdi-radiation) has no use for them.
+    ///
+    /// # Errors
+    ///
+    /// As [`Polynomial::roots`].
+    pub fn poles(&self) -> Result<Vec<Complex64>, PolyError> {
+        let (q, w0) = &self.scaled_den;
+        Ok(q.roots()?.iter().map(|p| p * w0).collect())
+    }
 }
 
 /// Diagnostics of a fit.

@@ -125,8 +125,14 @@ impl Workspace {
     pub fn system(&mut self, rows: usize, cols: usize) -> (&mut [f64], &mut [f64]) {
         self.rows = rows;
         self.cols = cols;
-        self.a.resize(rows * cols, 0.0);
-        self.rhs.resize(rows, 0.0);
+        // Grown, never shrunk: problems of two sizes alternate (SK's step and its numerator),
+        // and a shrunk buffer would be zeroed again each time it grows back.
+        if self.a.len() < rows * cols {
+            self.a.resize(rows * cols, 0.0);
+        }
+        if self.rhs.len() < rows {
+            self.rhs.resize(rows, 0.0);
+        }
         (&mut self.a[..rows * cols], &mut self.rhs[..rows])
     }
 

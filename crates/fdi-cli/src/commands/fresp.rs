@@ -55,7 +55,9 @@ pub(crate) fn fit(args: &FrespFitArgs) -> anyhow::Result<()> {
         | fdi_fit::FitError::TooManyZerosAtOrigin { .. } => usage(e.to_string()),
         _ => anyhow::anyhow!("{}: fit failed: {e}", path.display()),
     })?;
-    let summary = Summary::new(&result, &data, &options);
+    let poles =
+        result.poles().map_err(|e| anyhow::anyhow!("{}: fit failed: {e}", path.display()))?;
+    let summary = Summary::new(&result, &poles, &data, &options);
     if args.json {
         output::stdout_json(&(serde_json::to_string_pretty(&summary)? + "\n"))
     } else {
@@ -87,7 +89,12 @@ struct Summary {
 }
 
 impl Summary {
-    fn new(fit: &fdi_fit::Fit, data: &FrequencyResponse, options: &FitOptions) -> Self {
+    fn new(
+        fit: &fdi_fit::Fit,
+        poles: &[fdi_fit::Complex64],
+        data: &FrequencyResponse,
+        options: &FitOptions,
+    ) -> Self {
         let r = &fit.report;
         Summary {
             method: r.method.name(),
@@ -95,7 +102,7 @@ impl Summary {
             den_degree: options.den_degree,
             num: fit.model.num.to_descending(),
             den: fit.model.den.to_descending(),
-            poles: fit.poles.iter().map(|p| [p.re, p.im]).collect(),
+            poles: poles.iter().map(|p| [p.re, p.im]).collect(),
             rel_rms_error: r.rms_rel_error,
             max_rel_error: r.max_rel_error,
             stable: r.stable,

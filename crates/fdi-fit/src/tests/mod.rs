@@ -130,9 +130,10 @@ fn scaling_frequency_scales_poles() {
     let omega2: Vec<f64> = omega.iter().map(|w| w * c).collect();
     let h2 = sample(&truth, &omega);
     let f2 = fit(&FrequencyResponse::new(omega2, h2).unwrap(), &FitOptions::new(1, 3)).unwrap();
-    for p in &f1.poles {
-        let d = f2.poles.iter().map(|q| (q - p * c).norm()).fold(f64::INFINITY, f64::min);
-        assert!(d < 1e-8 * (p * c).norm(), "pole {p} scaled not found in {:?}", f2.poles);
+    for p in &f1.poles().unwrap() {
+        let d =
+            f2.poles().unwrap().iter().map(|q| (q - p * c).norm()).fold(f64::INFINITY, f64::min);
+        assert!(d < 1e-8 * (p * c).norm(), "pole {p} scaled not found in {:?}", f2.poles());
     }
 }
 
@@ -161,11 +162,11 @@ fn unstable_estimate_is_reflected_and_numerator_refitted() {
     let f = fit(&data, &o).unwrap();
     assert!(f.report.stable);
     assert_eq!(f.report.n_reflected_poles, 2);
-    assert!(f.poles.iter().all(|p| p.re < 0.0));
+    assert!(f.poles().unwrap().iter().all(|p| p.re < 0.0));
     // The reflected poles are the mirror images of the true ones, -0.1 ± j√0.99.
     let im = 0.99f64.sqrt();
-    for p in &f.poles {
-        assert!((p.re + 0.1).abs() < 1e-8 && (p.im.abs() - im).abs() < 1e-8, "{:?}", f.poles);
+    for p in &f.poles().unwrap() {
+        assert!((p.re + 0.1).abs() < 1e-8 && (p.im.abs() - im).abs() < 1e-8, "{:?}", f.poles());
     }
     // The numerator is the output-error optimum for the reflected denominator.
     let best = fit_numerator(&data, &f.model.den, 0, 0).unwrap();
@@ -261,7 +262,7 @@ fn high_order_wide_band_fit_stays_usable() {
     let f16 = fit(&data, &FitOptions::new(15, 16)).unwrap();
     for f in [&f12, &f16] {
         assert!(f.model.num.coeffs().iter().chain(f.model.den.coeffs()).all(|c| c.is_finite()));
-        assert!(f.report.stable && f.poles.iter().all(|p| p.re < 0.0));
+        assert!(f.report.stable && f.poles().unwrap().iter().all(|p| p.re < 0.0));
     }
     assert!(
         f16.report.rms_rel_error <= f12.report.rms_rel_error,
@@ -451,7 +452,7 @@ proptest! {
             // With enforcement the model is always stable.
             o.stability = Stability::Enforce;
             let f = fit(&data, &o).unwrap();
-            prop_assert!(f.report.stable && f.poles.iter().all(|p| p.re < 0.0), "{:?}: {:?}", method, f.poles);
+            prop_assert!(f.report.stable && f.poles().unwrap().iter().all(|p| p.re < 0.0), "{:?}: {:?}", method, f.poles());
         }
     }
 }
