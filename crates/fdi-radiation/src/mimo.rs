@@ -858,6 +858,19 @@ pub fn enforce(
     scale: &[f64],
     target: f64,
 ) -> Result<MimoEnforcement, RadiationError> {
+    enforce_in(model, data, samples, scale, target, false)
+}
+
+/// [`enforce`], each round's exact test run on its groups in parallel when `parallel` is set
+/// ([`test_in`]; the test is most of enforcement's cost).
+pub(crate) fn enforce_in(
+    model: &mut MatrixModel,
+    data: &MatrixData,
+    samples: &[CouplingSamples<'_>],
+    scale: &[f64],
+    target: f64,
+    parallel: bool,
+) -> Result<MimoEnforcement, RadiationError> {
     let before: Vec<(f64, f64)> =
         model.couplings.iter().map(|c| (c.model.r2_a, c.model.r2_b)).collect();
     let original: Vec<Polynomial> =
@@ -938,7 +951,7 @@ pub fn enforce(
         }
     };
     for round in 0..=MAX_ROUNDS {
-        let t = test(model, scale)?;
+        let t = test_in(model, scale, parallel)?;
         let Some(t) = t else {
             success = true;
             break;

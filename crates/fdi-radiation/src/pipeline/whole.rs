@@ -92,7 +92,8 @@ pub(super) fn run(
         }
         if needed {
             let mut candidate = matrix.clone();
-            let e = mimo::enforce(&mut candidate, data, samples, &whole.scale, target)?;
+            let e =
+                mimo::enforce_in(&mut candidate, data, samples, &whole.scale, target, parallel)?;
             let rejected = e
                 .changes
                 .iter()
