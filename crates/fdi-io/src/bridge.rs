@@ -164,10 +164,18 @@ impl ModelFile {
                         })
                         .collect(),
                 };
-                state_space_file(&r.system, Vec::new(), Some(info))
+                state_space_file(&r.system, r.system.step_limits().ok(), Vec::new(), Some(info))
             }
             None => {
-                let ss = identification.matrix.to_state_space();
+                let assembled = match &identification.state_space {
+                    Some((ss, limits)) => (std::borrow::Cow::Borrowed(ss), *limits),
+                    None => {
+                        let ss = identification.matrix.to_state_space();
+                        let limits = ss.system.step_limits().ok();
+                        (std::borrow::Cow::Owned(ss), limits)
+                    }
+                };
+                let (ss, limits) = assembled;
                 let blocks = ss
                     .blocks
                     .iter()
@@ -178,7 +186,7 @@ impl ModelFile {
                         n_states: b.n_states,
                     })
                     .collect();
-                state_space_file(&ss.system, blocks, None)
+                state_space_file(&ss.system, limits, blocks, None)
             }
         });
         file.whole_matrix = identification.whole_matrix.as_ref().map(|w| {
@@ -210,9 +218,10 @@ impl ModelFile {
     }
 }
 
-/// The model file's record of the state space `sys`, with its step limits.
+/// The model file's record of the state space `sys`, with its step limits `limits`.
 fn state_space_file(
     sys: &fdi_radiation::StateSpace,
+    limits: Option<fdi_radiation::stepping::StepLimits>,
     states_per_coupling: Vec<CouplingStates>,
     compact: Option<CompactFile>,
 ) -> StateSpaceFile {
@@ -225,7 +234,7 @@ fn state_space_file(
         c: rows(&sys.c, sys.n_outputs, sys.n_states),
         n_states: sys.n_states,
         states_per_coupling,
-        step_limits: sys.step_limits().ok().map(|l| StepLimitsFile {
+        step_limits: limits.map(|l| StepLimitsFile {
             forward_euler: l.forward_euler,
             rk4: l.rk4,
             abm4: l.abm4,

@@ -566,6 +566,10 @@ pub struct Identification {
     /// The compact realisation of the whole matrix, when [`Plan::compact`] asked for one and it
     /// was kept; the state space simulators get is then this one.
     pub compact: Option<CompactModel>,
+    /// The block sum of [`Identification::matrix`] ([`MatrixModel::to_state_space`]) and its
+    /// step limits (`None` where they cannot be computed), assembled beside the verdicts: what
+    /// the model file records when there is no compact realisation.
+    pub state_space: Option<(crate::MimoStateSpace, Option<crate::stepping::StepLimits>)>,
 }
 
 impl Identification {
@@ -826,16 +830,25 @@ pub fn run_with_progress(
             notes,
         )
     };
-    let outcome = if plan.parallel && plan.passivity != PassivityMode::Enforce {
-        // Only enforcement changes models: otherwise the verdicts are judged during the
-        // whole-matrix test, on the other cores.
-        let (outcome, ()) =
-            rayon::join(|| whole_step(&mut notes), || judge_all(&mut jobs, &matrix));
-        outcome?
+    let assemble = |m: &MatrixModel| {
+        let ss = m.to_state_space();
+        let limits = ss.system.step_limits().ok();
+        (ss, limits)
+    };
+    let (outcome, state_space) = if plan.parallel && plan.passivity != PassivityMode::Enforce {
+        // Only enforcement changes models: otherwise the verdicts are judged and the state
+        // space assembled during the whole-matrix test, on the other cores.
+        let (outcome, ((), state_space)) = rayon::join(
+            || whole_step(&mut notes),
+            || rayon::join(|| judge_all(&mut jobs, &matrix), || assemble(&matrix)),
+        );
+        (outcome?, state_space)
     } else {
         let outcome = whole_step(&mut notes)?;
-        judge_all(&mut jobs, outcome.enforced.as_ref().unwrap_or(&matrix));
-        outcome
+        let last = outcome.enforced.as_ref().unwrap_or(&matrix);
+        judge_all(&mut jobs, last);
+        let state_space = assemble(last);
+        (outcome, state_space)
     };
     let whole_matrix = outcome.whole;
     let matrix = outcome.enforced.unwrap_or(matrix);
@@ -848,6 +861,7 @@ pub fn run_with_progress(
         omega: data.omega().to_vec(),
         whole_matrix,
         compact: None,
+        state_space: Some(state_space),
     };
     if plan.compact && !identification.matrix.couplings.is_empty() {
         let mut notes = std::mem::take(&mut identification.notes);

@@ -511,3 +511,26 @@ fn dense_data_are_thinned_to_the_fit_limit() {
     let d = diagnostics(&data, &id);
     assert_eq!(d.couplings[0].omega.len(), *to);
 }
+
+/// The state space assembled beside the verdicts is the block sum of the final models, whether
+/// the whole matrix was only tested (assembled in parallel with the test) or enforced (after
+/// it, from the changed models), with the step limits of its poles.
+#[test]
+fn the_assembled_state_space_is_that_of_the_final_models() {
+    let (data, _) = body(true);
+    for (passivity, parallel) in [
+        (PassivityMode::Diagonal, true),
+        (PassivityMode::Diagonal, false),
+        (PassivityMode::Enforce, true),
+    ] {
+        let mut plan = Plan::default();
+        plan.passivity = passivity;
+        plan.parallel = parallel;
+        let id = run(&data, None, &plan).unwrap();
+        let (ss, limits) = id.state_space.as_ref().expect("a state space");
+        let want = id.matrix.to_state_space();
+        assert_eq!(ss, &want, "{passivity:?}, parallel {parallel}");
+        assert!(want.system.n_states > 0);
+        assert_eq!(limits.as_ref(), want.system.step_limits().ok().as_ref());
+    }
+}
