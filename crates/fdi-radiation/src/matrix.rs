@@ -391,8 +391,8 @@ const MAX_REPRESENTATIVES: usize = 8;
 ///
 /// The whole-matrix test asks this thousands of times of matrices of a few DOFs (a 3 × 3
 /// group of a ship's symmetric DOFs): up to [`JACOBI_MAX_DOFS`] they go to [`jacobi`], which
-/// needs no allocation beyond its copy and is some twenty times cheaper there than the
-/// general solver; larger ones to faer.
+/// needs no allocation beyond its copy and takes half the instructions of the general solver
+/// at 3 × 3 (about 5,700 against 11,000); larger ones go to faer.
 pub(crate) fn hermitian_eigenvalues(h: &[Complex64], m: usize) -> Option<Vec<f64>> {
     let mut ev = if m <= JACOBI_MAX_DOFS {
         jacobi(h, m)?
