@@ -167,15 +167,7 @@ impl ModelFile {
                 state_space_file(&r.system, r.system.step_limits().ok(), Vec::new(), Some(info))
             }
             None => {
-                let assembled = match &identification.state_space {
-                    Some((ss, limits)) => (std::borrow::Cow::Borrowed(ss), *limits),
-                    None => {
-                        let ss = identification.matrix.to_state_space();
-                        let limits = ss.system.step_limits().ok();
-                        (std::borrow::Cow::Owned(ss), limits)
-                    }
-                };
-                let (ss, limits) = assembled;
+                let (ss, limits) = &identification.state_space;
                 let blocks = ss
                     .blocks
                     .iter()
@@ -186,7 +178,7 @@ impl ModelFile {
                         n_states: b.n_states,
                     })
                     .collect();
-                state_space_file(&ss.system, limits, blocks, None)
+                state_space_file(&ss.system, *limits, blocks, None)
             }
         });
         file.whole_matrix = identification.whole_matrix.as_ref().map(|w| {

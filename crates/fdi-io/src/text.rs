@@ -104,17 +104,23 @@ pub(crate) fn read_input(path: &Path, limit: Limit) -> Result<Vec<u8>, ReadError
             Bounded::TooLarge(n) => too_large(&shown, n),
         });
     }
-    let meta = std::fs::metadata(path).map_err(io)?;
-    if meta.is_dir() {
-        return Err(ReadError::new(ReadErrorKind::Io("is a directory, expected a file".into()))
-            .with_path(&shown));
-    }
-    let mut file = std::fs::File::open(path).map_err(io)?;
+    let (mut file, meta) = open_file(path, &shown)?;
     let known = meta.is_file().then_some(meta.len());
     read_limited(&mut file, known, limit).map_err(|e| match e {
         Bounded::Io(e) => io(e),
         Bounded::TooLarge(n) => too_large(&shown, n),
     })
+}
+
+/// Opens the file at `path` for reading, refusing a directory; errors name `shown`.
+fn open_file(path: &Path, shown: &Path) -> Result<(std::fs::File, std::fs::Metadata), ReadError> {
+    let io = |e: std::io::Error| ReadError::io(shown, &e);
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_dir() {
+        return Err(ReadError::new(ReadErrorKind::Io("is a directory, expected a file".into()))
+            .with_path(shown));
+    }
+    Ok((std::fs::File::open(path).map_err(io)?, meta))
 }
 
 /// Why [`read_limited`] stopped.
@@ -210,26 +216,22 @@ pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, ReadError> {
     read_input(path, Limit::BySignature)
 }
 
-/// Reads the head of a text file: `head_end`, given the bytes read so far, says where the head
-/// ends, if it does. The file is read in growing chunks until it does; the text up to there is
-/// returned with `true`, or the whole file (within the text limit, see [`read_input`]) with
-/// `false` when the head never ends. A long log whose few header values are all that is wanted
-/// is then read only as far as its header.
+/// Reads a text file as far as `head_end` needs: given the bytes read so far, it says where the
+/// head that answers the caller ends, if it does. The file is read in growing chunks until it
+/// does, and the text up to there is returned; when it never does, the whole file (within the
+/// text limit, see [`read_input`]). A long log whose few header values are all that is wanted
+/// is then read only as far as its header, and any file only once.
 ///
 /// # Errors
 /// As [`read_input`], naming the path.
 pub(crate) fn read_text_head(
     path: &Path,
     head_end: impl Fn(&[u8]) -> Option<usize>,
-) -> Result<(String, bool), ReadError> {
+) -> Result<String, ReadError> {
     const FIRST: usize = 1 << 16;
     let shown = display_path(path);
     let io = |e: std::io::Error| ReadError::io(&shown, &e);
-    if std::fs::metadata(path).map_err(io)?.is_dir() {
-        return Err(ReadError::new(ReadErrorKind::Io("is a directory, expected a file".into()))
-            .with_path(&shown));
-    }
-    let mut file = std::fs::File::open(path).map_err(io)?;
+    let (mut file, _) = open_file(path, &shown)?;
     let mut buf: Vec<u8> = Vec::new();
     let mut want = FIRST;
     loop {
@@ -242,10 +244,10 @@ pub(crate) fn read_text_head(
         .map_err(io)?;
         if let Some(end) = head_end(&buf) {
             buf.truncate(end);
-            return Ok((decode_owned(buf), true));
+            return Ok(decode_owned(buf));
         }
         if buf.len() < want {
-            return Ok((decode_owned(buf), false));
+            return Ok(decode_owned(buf));
         }
         if buf.len() as u64 > MAX_TEXT_BYTES {
             return Err(too_large(&shown, MAX_TEXT_BYTES));

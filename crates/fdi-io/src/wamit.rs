@@ -161,14 +161,19 @@ pub fn parse(text: &str, options: &WamitOptions) -> Result<HydroDatabase, ReadEr
 /// decoded. Bodies are then counted in the header, where WAMIT lists them. A header that leaves
 /// a value unanswered (or a log without a "Wave period" line) is read whole.
 fn read_out(path: &Path) -> Result<OutInfo, ReadError> {
-    let (head, truncated) = text::read_text_head(path, out_header_end)?;
-    let info = parse_out(&head).map_err(|e| e.with_path(path))?;
-    let complete =
-        info.version.is_some() && info.ulen.is_some() && info.g.is_some() && info.depth.is_some();
-    if !truncated || complete {
-        return Ok(info);
+    // The header's facts, kept when they answer every value; a header that fails to parse
+    // reads on too, and the whole log's parse (which reads the header first) reports it.
+    let answered = std::cell::Cell::new(None);
+    let text = text::read_text_head(path, |bytes| {
+        let end = out_header_end(bytes)?;
+        let info = parse_out(&String::from_utf8_lossy(&bytes[..end])).ok()?;
+        (0..OutInfo::VALUES).all(|which| info.has(which)).then(|| answered.set(Some(info)))?;
+        Some(end)
+    })?;
+    match answered.take() {
+        Some(info) => Ok(info),
+        None => parse_out(&text).map_err(|e| e.with_path(path)),
     }
-    parse_out(&text::read_text(path)?).map_err(|e| e.with_path(path))
 }
 
 /// Where the header of a `.out` ends: after the line of its first "Wave period".
@@ -270,7 +275,7 @@ impl OutLabel {
 /// The labels [`parse_out`] looks for.
 struct OutLabels {
     /// Version, length scale, gravity, water depth: the order of [`OutInfo::has`].
-    values: [OutLabel; 4],
+    values: [OutLabel; OutInfo::VALUES],
     wave_period: memchr::memmem::Finder<'static>,
     body_number: OutLabel,
 }
@@ -291,6 +296,9 @@ impl OutLabels {
 }
 
 impl OutInfo {
+    /// The number of values [`OutInfo::has`] tells about.
+    const VALUES: usize = 4;
+
     /// Whether value `which` (in the order of [`OutLabels::values`]) is known.
     fn has(&self, which: usize) -> bool {
         match which {

@@ -464,8 +464,8 @@ fn jacobi(h: &[Complex64], m: usize) -> Option<Vec<f64>> {
                 }
                 for k in 0..m {
                     let (yp, yq) = (a[p * m + k], a[q * m + k]);
-                    a[p * m + k] = yp * c - yq * e.conj() * s;
-                    a[q * m + k] = yp * s + yq * e.conj() * c;
+                    a[p * m + k] = yp * c - yq * phase * s;
+                    a[q * m + k] = yp * s + yq * phase * c;
                 }
                 a[p * m + p] = Complex64::new(app - t * b, 0.0);
                 a[q * m + q] = Complex64::new(aqq + t * b, 0.0);

@@ -569,7 +569,7 @@ pub struct Identification {
     /// The block sum of [`Identification::matrix`] ([`MatrixModel::to_state_space`]) and its
     /// step limits (`None` where they cannot be computed), assembled beside the verdicts: what
     /// the model file records when there is no compact realisation.
-    pub state_space: Option<(crate::MimoStateSpace, Option<crate::stepping::StepLimits>)>,
+    pub state_space: (crate::MimoStateSpace, Option<crate::stepping::StepLimits>),
 }
 
 impl Identification {
@@ -861,7 +861,7 @@ pub fn run_with_progress(
         omega: data.omega().to_vec(),
         whole_matrix,
         compact: None,
-        state_space: Some(state_space),
+        state_space,
     };
     if plan.compact && !identification.matrix.couplings.is_empty() {
         let mut notes = std::mem::take(&mut identification.notes);

@@ -527,7 +527,7 @@ fn the_assembled_state_space_is_that_of_the_final_models() {
         plan.passivity = passivity;
         plan.parallel = parallel;
         let id = run(&data, None, &plan).unwrap();
-        let (ss, limits) = id.state_space.as_ref().expect("a state space");
+        let (ss, limits) = &id.state_space;
         let want = id.matrix.to_state_space();
         assert_eq!(ss, &want, "{passivity:?}, parallel {parallel}");
         assert!(want.system.n_states > 0);
