@@ -248,3 +248,125 @@ fn a_gap_in_the_grid_is_flagged_and_the_models_hold_against_the_dense_run() {
         assert!(r2 > 0.99, "{}-{}: R²_B {r2:.4} on the dense grid", i + 1, k + 1);
     }
 }
+
+/// The exact whole-matrix test against a dense scan: every frequency where the scan finds the
+/// Hermitian part of the whole matrix clearly negative lies in a reported band, and every
+/// frequency well inside a band is negative. The bands are bounded by the Hamiltonian's
+/// imaginary eigenvalues; on the FPSO two of them were computed 3e-5 (relative 1e-4) off the
+/// axis and taken for a mirrored pair, which hid the band 0.21..0.30 rad/s.
+#[test]
+fn the_whole_matrix_bands_agree_with_a_dense_scan() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
+    let mut files: Vec<PathBuf> = [
+        "nolid_cylinder.nc",
+        "lid_cylinder.nc",
+        "two_body_wec.nc",
+        "axisymmetric_float.nc",
+        "coarse_gap.nc",
+    ]
+    .map(fixture)
+    .to_vec();
+    files.extend(
+        ["wamit-fpso/fpso.1", "veres-supply/input.re7", "capytaine-sphere/sphere_hydrodynamics.nc"]
+            .map(|f| shared.join(f))
+            .into_iter()
+            .filter(|p| p.exists()),
+    );
+    let mut tested = 0;
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy();
+        let (_, _, id) = fit(path);
+        let Some(whole) = &id.whole_matrix else { continue };
+        let t = whole.test();
+        if !t.exact {
+            continue;
+        }
+        tested += 1;
+        let (lo, hi) = (id.omega[0] / 10.0, id.omega[id.omega.len() - 1] * 10.0);
+        let grid = fdi_fit::log_grid(lo, hi, 4000);
+        let lambda = fdi_radiation::mimo::min_eigenvalues(&id.matrix, &whole.scale, &grid);
+        let bands: Vec<(f64, f64)> = t.bands.iter().map(|b| (b.lo, b.hi)).collect();
+        let within = |w: f64, pad: f64| {
+            bands.iter().any(|&(a, b)| w >= a * (1.0 - pad) && w <= b * (1.0 + pad))
+        };
+        let well_inside =
+            |w: f64| bands.iter().any(|&(a, b)| w > a * (1.0 + 1e-3) && w < b * (1.0 - 1e-3));
+        for (&w, &l) in grid.iter().zip(&lambda) {
+            assert!(
+                l >= -1e-6 || within(w, 1e-3),
+                "{name}: λ_min({w:.5}) = {l:.3e}, outside the bands {bands:?}"
+            );
+            assert!(
+                l < 0.0 || !well_inside(w),
+                "{name}: λ_min({w:.5}) = {l:.3e}, inside the bands {bands:?}"
+            );
+        }
+    }
+    assert!(tested >= 4, "{tested} of {} files had an exact whole-matrix test", files.len());
+}
+
+/// The smallest eigenvalue of the Hermitian part of `S K S` (`K` row-major `n × n` of the
+/// system's inputs, `S = diag(1/√scaleₖ)`) on `dofs`, by faer's Hermitian solver.
+fn min_hermitian(k: &[num_complex::Complex64], n: usize, dofs: &[usize], scale: &[f64]) -> f64 {
+    let m = dofs.len();
+    let s: Vec<f64> = dofs.iter().map(|&d| 1.0 / scale[d].sqrt()).collect();
+    let h = faer::Mat::<faer::c64>::from_fn(m, m, |r, c| {
+        let (a, b) =
+            (k[dofs[r] * n + dofs[c]] * s[r] * s[c], k[dofs[c] * n + dofs[r]] * s[r] * s[c]);
+        let z = 0.5 * (a + b.conj());
+        faer::c64::new(z.re, z.im)
+    });
+    h.self_adjoint_eigenvalues(faer::Side::Lower).expect("eigenvalues")[0]
+}
+
+/// The exact test of the compact realisations (`--compact`) against a dense scan of their own
+/// `K(jω)`, as above. A compact realisation's `B` can be 1e-3 where its `C` is 1e3: the
+/// Hamiltonian's eigenvalues were then scattered, and realisations with negative bands were
+/// accepted as passive.
+#[test]
+fn the_compact_bands_agree_with_a_dense_scan() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
+    let mut files: Vec<PathBuf> =
+        ["nolid_cylinder.nc", "lid_cylinder.nc", "axisymmetric_float.nc", "coarse_gap.nc"]
+            .map(fixture)
+            .to_vec();
+    files.extend(
+        ["wamit-fpso/fpso.1", "capytaine-sphere/sphere_hydrodynamics.nc"]
+            .map(|f| shared.join(f))
+            .into_iter()
+            .filter(|p| p.exists()),
+    );
+    let mut tested = 0;
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy();
+        let config = FitConfig { compact: Some(true), ..FitConfig::default() };
+        let (_, _, id) = fit_with(path, config);
+        let (Some(compact), Some(whole)) = (&id.compact, &id.whole_matrix) else { continue };
+        let Some(t) = &compact.test else { continue };
+        if !t.exact {
+            continue;
+        }
+        tested += 1;
+        let sys = &compact.reduction.system;
+        let (lo, hi) = (id.omega[0] / 10.0, id.omega[id.omega.len() - 1] * 10.0);
+        let bands: Vec<(f64, f64)> = t.bands.iter().map(|b| (b.lo, b.hi)).collect();
+        for w in fdi_fit::log_grid(lo, hi, 3000) {
+            let l = min_hermitian(&sys.eval_jw(w), sys.n_inputs, &t.dofs, &whole.scale);
+            let within = bands.iter().any(|&(a, b)| w >= a * (1.0 - 1e-3) && w <= b * (1.0 + 1e-3));
+            assert!(
+                l >= -1e-6 || within,
+                "{name}: compact λ_min({w:.5}) = {l:.3e}, outside the bands {bands:?}"
+            );
+            let inside = bands.iter().any(|&(a, b)| w > a * (1.0 + 1e-3) && w < b * (1.0 - 1e-3));
+            assert!(
+                l < 0.0 || !inside,
+                "{name}: compact λ_min({w:.5}) = {l:.3e}, inside the bands {bands:?}"
+            );
+        }
+    }
+    assert!(
+        tested >= 3,
+        "{tested} of {} files had an exact test of a compact realisation",
+        files.len()
+    );
+}

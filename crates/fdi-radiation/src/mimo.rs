@@ -20,7 +20,12 @@
 //! `s/ω₀`), with `ε = 2·NEGATIVE`: the crossings of the level the test calls negative. (The
 //! textbook test at `ε = 0` needs `D + Dᵀ` invertible, which a strictly proper kernel does not
 //! have; the Rosenbrock pencil of `Φ` would do, but faer's QZ returned `α = β = 0` for most of
-//! its eigenvalues at the demo's size.) The crossings split `ω ≥ 0` into intervals on which no eigenvalue of `H` changes sign;
+//! its eigenvalues at the demo's size.) The 1/ε makes that matrix ill-conditioned (‖H‖ 1e9
+//! and more): its computed imaginary eigenvalues land off the axis and up to 3 % from the
+//! crossings, so they are taken as candidates only, and the crossings of `λ_min` are found
+//! by bisection about each of them and on a coarse scan (`Group::crossings` says how; the
+//! test `the_whole_matrix_bands_agree_with_a_dense_scan` checks the bands against a dense scan
+//! on real files). The crossings split `ω ≥ 0` into intervals on which `λ_min` keeps its sign;
 //! one evaluation of `H` inside each says whether the interval is a negative band, and a
 //! golden-section search finds its smallest eigenvalue. DOFs that no coupling connects are
 //! tested apart (their blocks of `H` are independent), which keeps the eigenproblems small.
@@ -48,10 +53,25 @@ use crate::{RadiationError, nnls};
 /// A relative eigenvalue below `−NEGATIVE` counts as negative (rounding of `H` is about 1e-15).
 pub const NEGATIVE: f64 = 1e-9;
 
-/// A zero `λ` of the pencil (in `s/ω₀`) is a candidate crossing when `|Re λ| ≤ AXIS·|λ|`.
-/// A false candidate only splits an interval in two; a missed one would hide a band, so the
-/// tolerance is generous.
-const AXIS: f64 = 1e-4;
+/// An eigenvalue `λ` of the Hamiltonian (in `s/ω₀`) is a candidate crossing when
+/// `|Re λ| ≤ AXIS·|λ|`, or when it has no mirror `−λ̄` among the others (see
+/// [`hamiltonian_crossings`]). A false candidate costs [`WINDOW_POINTS`] evaluations; a missed
+/// one would hide a band, so both rules are generous (the farthest seen was 1.0e-2).
+const AXIS: f64 = 5e-2;
+
+/// A candidate crossing is looked for within a factor `1 ± WINDOW` of it (where the Hamiltonian
+/// is accurate, for the bands narrower than a step of the scan; the farthest a candidate was
+/// seen from its crossing, 3.0e-2, is a band the scan finds) ...
+const WINDOW: f64 = 0.03;
+
+/// ... at this many frequencies (steps of 1 %).
+const WINDOW_POINTS: usize = 7;
+
+/// Bisections of a crossing's bracket: 2⁻²⁶ of a 4 % step, 6e-10 relative.
+const BISECTIONS: usize = 26;
+
+/// The scan of [`Group::crossings`] that needs no Hamiltonian: six decades in steps of 4 %.
+const SCAN_POINTS: usize = 361;
 
 /// Margin of the enforced constraints above the target, relative to the size of `S H S` at
 /// the constraint's frequency.
@@ -171,6 +191,8 @@ struct Group<'a> {
     system: Option<(&'a StateSpace, f64)>,
     /// `K(jω)` of `system`, its block structure found once.
     eval: Option<Box<dyn Fn(f64) -> Vec<Complex64> + Send + Sync + 'a>>,
+    /// Whether its scans of frequencies run on the worker threads.
+    parallel: bool,
 }
 
 /// The DOFs of the identified couplings, when every one of them has its diagonal coupling (a
@@ -183,8 +205,9 @@ pub fn testable_dofs(model: &MatrixModel) -> Option<Vec<usize>> {
     (complete && !dofs.is_empty() && model.couplings.iter().any(|c| c.i != c.k)).then_some(dofs)
 }
 
-/// Connected groups of DOFs (coupled by an identified coupling either way), sorted.
-fn groups<'a>(model: &'a MatrixModel, scale: &[f64]) -> Vec<Group<'a>> {
+/// Connected groups of DOFs (coupled by an identified coupling either way), sorted; `parallel`:
+/// whether they scan frequencies on the worker threads.
+fn groups<'a>(model: &'a MatrixModel, scale: &[f64], parallel: bool) -> Vec<Group<'a>> {
     let n = model.n_dofs;
     let mut root: Vec<usize> = (0..n).collect();
     fn find(root: &mut [usize], x: usize) -> usize {
@@ -214,6 +237,7 @@ fn groups<'a>(model: &'a MatrixModel, scale: &[f64]) -> Vec<Group<'a>> {
                 inv_sqrt: Vec::new(),
                 system: None,
                 eval: None,
+                parallel,
             }),
         }
     }
@@ -271,9 +295,9 @@ fn hermitian_eigen(h: &[Complex64], m: usize) -> Option<Vec<(f64, Vec<Complex64>
     Some(out)
 }
 
-/// The frequencies (rad/s, ascending) where an eigenvalue of `Φ(jω) + εI` vanishes, for the
-/// system `(A, B, C)` in the variable `s/ω₀` (`A/ω₀`, `B` and `C` over `√ω₀`): the imaginary
-/// eigenvalues of the Hamiltonian matrix
+/// Candidates (rad/s, ascending) for the frequencies where an eigenvalue of `Φ(jω) + εI`
+/// vanishes, for the system `(A, B, C)` in the variable `s/ω₀` (`A/ω₀`, `B` and `C` over
+/// `√ω₀`): the eigenvalues near the imaginary axis ([`AXIS`]) of the Hamiltonian matrix
 /// `[[A − B C/ε, B Bᵀ/ε], [−Cᵀ C/ε, −Aᵀ + Cᵀ Bᵀ/ε]]`, ε = 2·[`NEGATIVE`]; `None` when the
 /// eigensolver fails.
 fn hamiltonian_crossings(am: &Mat<f64>, bm: &Mat<f64>, cm: &Mat<f64>, w0: f64) -> Option<Vec<f64>> {
@@ -288,13 +312,24 @@ fn hamiltonian_crossings(am: &Mat<f64>, bm: &Mat<f64>, cm: &Mat<f64>, w0: f64) -
         (false, true) => -ctc[(r - n, s)] / eps,
         (false, false) => -am[(s - n, r - n)] + bc[(s - n, r - n)] / eps,
     });
-    let eig = ham.eigenvalues().ok()?;
+    let eig: Vec<Complex64> =
+        ham.eigenvalues().ok()?.into_iter().map(|z| Complex64::new(z.re, z.im)).collect();
     let mut out = Vec::new();
-    for lambda in eig {
-        let lambda = Complex64::new(lambda.re, lambda.im);
+    for (p, &lambda) in eig.iter().enumerate() {
         let mag = lambda.norm();
         // Farther than 10⁶ ω₀ concerns no simulation.
-        if mag > 1e-6 && mag < 1e6 && lambda.im > 0.0 && lambda.re.abs() <= AXIS * mag {
+        if !(mag > 1e-6 && mag < 1e6 && lambda.im > 0.0) {
+            continue;
+        }
+        // The eigenvalues of a real Hamiltonian matrix come as λ, −λ̄ (with their conjugates):
+        // one off the axis has its mirror among the others, one on it is its own. The 1/ε in
+        // the matrix (‖H‖ 1e9 and more) moves a computed imaginary eigenvalue off the axis by
+        // far more than rounding of a well-scaled matrix would (1e-2 relative on the FPSO),
+        // but it still has no mirror: a candidate however far it lies.
+        let mirror = Complex64::new(-lambda.re, lambda.im);
+        let paired =
+            eig.iter().enumerate().any(|(q, &mu)| q != p && (mu - mirror).norm() < lambda.re.abs());
+        if lambda.re.abs() <= AXIS * mag || !paired {
             out.push(mag * w0);
         }
     }
@@ -335,26 +370,85 @@ impl Group<'_> {
             .unwrap_or(f64::NAN)
     }
 
+    /// Whether `λ_min(S H(ω) S) < −NEGATIVE`: whether `S H S + NEGATIVE·I` has no Cholesky
+    /// factor (a fraction of the work of the eigenvalues, which only the bands' worst values
+    /// need); `None` when `H` is not finite.
+    fn negative(&self, omega: f64) -> Option<bool> {
+        let m = self.m();
+        let mut h = self.hermitian(omega);
+        if h.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+            return None;
+        }
+        for d in 0..m {
+            h[d * m + d].re += NEGATIVE;
+        }
+        // h = L Lᴴ in place, L in the lower triangle (row-major).
+        for j in 0..m {
+            let mut pivot = h[j * m + j].re;
+            for k in 0..j {
+                pivot -= h[j * m + k].norm_sqr();
+            }
+            if pivot <= 0.0 {
+                return Some(true);
+            }
+            let l = pivot.sqrt();
+            for i in j + 1..m {
+                let mut x = h[i * m + j];
+                for k in 0..j {
+                    x -= h[i * m + k] * h[j * m + k].conj();
+                }
+                h[i * m + j] = x / l;
+            }
+            h[j * m + j] = Complex64::new(l, 0.0);
+        }
+        Some(false)
+    }
+
+    /// [`Self::negative`] for the scans: a frequency where `H` is not finite counts as not
+    /// negative (the probe of its interval then finds it).
+    fn scan_negative(&self, omega: f64) -> bool {
+        self.negative(omega).unwrap_or(false)
+    }
+
     /// Frequencies where `λ_min` crosses `−NEGATIVE`, from sign changes on a logarithmic grid
     /// refined by bisection (for groups too large for the Hamiltonian's eigenvalues).
     fn grid_crossings(&self) -> Vec<f64> {
         let typical = self.typical_frequency();
         let grid = fdi_fit::log_grid(typical * 1e-3, typical * 1e3, GRID_POINTS);
-        let f = |w: f64| self.min_eigenvalue(w) + NEGATIVE;
-        let values: Vec<f64> = grid.iter().map(|&w| f(w)).collect();
-        let mut out = Vec::new();
-        for j in 1..grid.len() {
-            if (values[j - 1] < 0.0) != (values[j] < 0.0) {
-                let (mut a, mut b) = (grid[j - 1], grid[j]);
-                let fa_neg = values[j - 1] < 0.0;
-                for _ in 0..40 {
-                    let mid = (a * b).sqrt();
-                    if (f(mid) < 0.0) == fa_neg { a = mid } else { b = mid }
-                }
-                out.push((a * b).sqrt());
+        let negative = self.each(&grid, |w| self.scan_negative(w));
+        let changes: Vec<usize> =
+            (1..grid.len()).filter(|&j| negative[j - 1] != negative[j]).collect();
+        let bisect = |j: usize| {
+            let (mut a, mut b) = (grid[j - 1], grid[j]);
+            let fa_neg = negative[j - 1];
+            for _ in 0..40 {
+                let mid = (a * b).sqrt();
+                if self.scan_negative(mid) == fa_neg { a = mid } else { b = mid }
             }
+            (a * b).sqrt()
+        };
+        self.each_of(&changes, bisect)
+    }
+
+    /// `f` at each of `ws`, in order: on the worker threads when the group is tested in
+    /// parallel (each value is computed alone, so the results are those of the serial loop).
+    fn each<R: Send, F: Fn(f64) -> R + Sync>(&self, ws: &[f64], f: F) -> Vec<R> {
+        if self.parallel {
+            use rayon::prelude::*;
+            ws.par_iter().with_min_len(8).map(|&w| f(w)).collect()
+        } else {
+            ws.iter().map(|&w| f(w)).collect()
         }
-        out
+    }
+
+    /// `f` of each of `items`, in order, one task each when the group is tested in parallel.
+    fn each_of<T: Copy + Sync, R: Send, F: Fn(T) -> R + Sync>(&self, items: &[T], f: F) -> Vec<R> {
+        if self.parallel && items.len() > 1 {
+            use rayon::prelude::*;
+            items.par_iter().map(|&x| f(x)).collect()
+        } else {
+            items.iter().map(|&x| f(x)).collect()
+        }
     }
 
     fn n_states(&self) -> usize {
@@ -364,11 +458,68 @@ impl Group<'_> {
         self.entries.iter().map(|&(_, _, p)| self.model.couplings[p].model.order).sum()
     }
 
-    /// The imaginary zeros of `Φ`, rad/s, ascending; `None` when the eigensolver fails.
+    /// The frequencies (rad/s, ascending) that bound the negative bands: where `λ_min`
+    /// crosses `−NEGATIVE`, found about the Hamiltonian's candidates ([`Self::candidates`])
+    /// and on a scan; `None` when the eigensolver fails. Groups larger than
+    /// [`MAX_EXACT_STATES`] are scanned finely instead ([`Self::grid_crossings`]).
+    ///
+    /// The candidates are not the crossings themselves: the 1/ε in the Hamiltonian (‖H‖ about
+    /// 1e9 with balanced `B` and `C`, 1e15 for a compact realisation whose `B` is 1e-3 where
+    /// its `C` is 1e3) moves its imaginary eigenvalues by up to 3 % (relative) on the FPSO,
+    /// and scatters them entirely on such a realisation. So each candidate only says where
+    /// to look: `λ_min + NEGATIVE` is evaluated at [`WINDOW_POINTS`] frequencies within a
+    /// factor `1 ± WINDOW` of it, and on [`SCAN_POINTS`] over six decades about the group's
+    /// typical frequency, and every sign change there is bisected. A candidate whose window
+    /// shows none (a crossing of another eigenvalue, or a false candidate) is kept as it is: it
+    /// only splits an interval in two.
     fn crossings(&self) -> Option<Vec<f64>> {
         if self.n_states() > MAX_EXACT_STATES {
             return Some(self.grid_crossings());
         }
+        let candidates = self.candidates()?;
+        let typical = self.typical_frequency();
+        let mut windows: Vec<Vec<f64>> =
+            vec![fdi_fit::log_grid(typical * 1e-3, typical * 1e3, SCAN_POINTS)];
+        windows.extend(
+            candidates
+                .iter()
+                .map(|&c| fdi_fit::log_grid(c / (1.0 + WINDOW), c * (1.0 + WINDOW), WINDOW_POINTS)),
+        );
+        let points: Vec<f64> = windows.iter().flatten().copied().collect();
+        let negative = self.each(&points, |w| self.scan_negative(w));
+        let mut brackets: Vec<(f64, f64, bool)> = Vec::new();
+        let mut kept = Vec::new();
+        let mut start = 0;
+        for (j, w) in windows.iter().enumerate() {
+            let v = &negative[start..start + w.len()];
+            start += w.len();
+            let before = brackets.len();
+            for q in 1..w.len() {
+                if v[q - 1] != v[q] {
+                    brackets.push((w[q - 1], w[q], v[q - 1]));
+                }
+            }
+            if j > 0 && brackets.len() == before {
+                kept.push(candidates[j - 1]);
+            }
+        }
+        let bisect = |(mut a, mut b, a_negative): (f64, f64, bool)| {
+            for _ in 0..BISECTIONS {
+                let mid = (a * b).sqrt();
+                if self.scan_negative(mid) == a_negative { a = mid } else { b = mid }
+            }
+            (a * b).sqrt()
+        };
+        let mut out = self.each_of(&brackets, bisect);
+        out.extend(kept);
+        out.sort_by(f64::total_cmp);
+        out.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+        Some(out)
+    }
+
+    /// The Hamiltonian's candidate crossings, rad/s, ascending; `None` when the eigensolver
+    /// fails.
+    fn candidates(&self) -> Option<Vec<f64>> {
         if let Some((ss, w0)) = self.system {
             return self.system_crossings(ss, w0);
         }
@@ -445,7 +596,8 @@ impl Group<'_> {
             let (lo, hi) = (w[0], w[1]);
             let probe_w =
                 if lo == 0.0 && !hi.is_finite() { self.typical_frequency() } else { probe(lo, hi) };
-            if self.min_eigenvalue(probe_w) >= -NEGATIVE {
+            // A probe where `H` is not finite is a band, whose worst value is then NaN: an error.
+            if self.negative(probe_w) == Some(false) {
                 previous = false;
                 continue;
             }
@@ -455,8 +607,9 @@ impl Group<'_> {
             }
             previous = true;
         }
-        for b in &mut bands {
-            let (w, v) = self.worst_in(b.lo, b.hi);
+        let edges: Vec<(f64, f64)> = bands.iter().map(|b| (b.lo, b.hi)).collect();
+        let worst = self.each_of(&edges, |(lo, hi)| self.worst_in(lo, hi));
+        for (b, (w, v)) in bands.iter_mut().zip(worst) {
             b.omega_worst = w;
             b.worst = v;
         }
@@ -486,7 +639,7 @@ impl Group<'_> {
         let (a0, b0) = (lo_s.ln(), hi_s.ln());
         let n = 192;
         let pts: Vec<f64> = (0..=n).map(|j| (a0 + (b0 - a0) * j as f64 / n as f64).exp()).collect();
-        let vals: Vec<f64> = pts.iter().map(|&w| self.min_eigenvalue(w)).collect();
+        let vals = self.each(&pts, |w| self.min_eigenvalue(w));
         // Golden section about each of the three lowest local minima of the scan.
         let mut minima: Vec<usize> = (0..=n)
             .filter(|&j| (j == 0 || vals[j] <= vals[j - 1]) && (j == n || vals[j] <= vals[j + 1]))
@@ -496,7 +649,7 @@ impl Group<'_> {
             (pts[minima.first().copied().unwrap_or(0)], vals[minima.first().copied().unwrap_or(0)]);
         let g = 0.5 * (5f64.sqrt() - 1.0);
         let f = |x: f64| self.min_eigenvalue(x.exp());
-        for &j in minima.iter().take(3) {
+        let golden = |j: usize| {
             let mut a = pts[j.saturating_sub(1)].ln();
             let mut b = pts[(j + 1).min(n)].ln();
             let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
@@ -517,7 +670,10 @@ impl Group<'_> {
                 }
             }
             let w = (0.5 * (a + b)).exp();
-            let v = self.min_eigenvalue(w);
+            (w, self.min_eigenvalue(w))
+        };
+        let starts: Vec<usize> = minima.iter().take(3).copied().collect();
+        for (w, v) in self.each_of(&starts, golden) {
             if v < best.1 {
                 best = (w, v);
             }
@@ -548,18 +704,28 @@ pub(crate) fn test_in(
     parallel: bool,
 ) -> Result<Option<MimoTest>, RadiationError> {
     let Some(dofs) = testable_dofs(model) else { return Ok(None) };
-    let groups = groups(model, scale);
+    let groups = groups(model, scale, parallel);
     if groups.iter().any(|g| g.m() > MAX_TEST_DOFS) {
         return Ok(None);
     }
-    let one = |g: &Group<'_>| -> Option<(Vec<f64>, Vec<MimoBand>)> {
+    /// A group's crossings and bands.
+    type Found = Option<(Vec<f64>, Vec<MimoBand>)>;
+    let one = |g: &Group<'_>| -> Found {
         let c = g.crossings()?;
         let b = g.bands(&c);
         Some((c, b))
     };
-    let results: Vec<Option<(Vec<f64>, Vec<MimoBand>)>> = if parallel && groups.len() > 1 {
+    let results: Vec<Found> = if parallel && groups.len() > 1 {
+        // The largest eigenproblem first, on this thread; the others wait to be taken by idle
+        // threads (each group's eigenproblem is one serial task: started last, the largest would
+        // finish last).
         use rayon::prelude::*;
-        groups.par_iter().map(one).collect()
+        let mut order: Vec<usize> = (0..groups.len()).collect();
+        order.sort_by_key(|&g| std::cmp::Reverse(groups[g].n_states()));
+        let mut found: Vec<(usize, Found)> =
+            order.par_iter().map(|&g| (g, one(&groups[g]))).collect();
+        found.sort_by_key(|r| r.0);
+        found.into_iter().map(|r| r.1).collect()
     } else {
         groups.iter().map(one).collect()
     };
@@ -657,6 +823,7 @@ pub fn test_system(
         inv_sqrt: dofs.iter().map(|&d| positive_scale(scale.get(d).copied())).collect(),
         system: Some((ss, w0)),
         eval: Some(Box::new(ss.evaluator())),
+        parallel: false,
     };
     let exact = group.n_states() <= MAX_EXACT_STATES;
     let crossings = group.crossings().ok_or(RadiationError::Eigensolver { omega: f64::NAN })?;
@@ -677,7 +844,7 @@ pub fn data_level(
     usable: &dyn Fn(usize, usize, usize) -> bool,
 ) -> Option<DataLevel> {
     let mut best: Option<DataLevel> = None;
-    for g in groups(model, scale) {
+    for g in groups(model, scale, false) {
         let m = g.m();
         for (f, &w) in data.omega().iter().enumerate() {
             let coupling_ok = g.entries.iter().all(|&(_, _, p)| {
@@ -997,7 +1164,7 @@ pub(crate) fn enforce_in(
             // `δK` of every coupling per unknown y at w, once for all its eigenvectors.
             let responses: Vec<Vec<Complex64>> =
                 bases.iter().map(|bs| bs.response(model, w)).collect();
-            for g in groups(model, scale) {
+            for g in groups(model, scale, false) {
                 let m = g.m();
                 let h = g.hermitian(w);
                 // The margin is relative to the size of H here: near ω = 0 and ∞ every
@@ -1134,7 +1301,7 @@ pub const DATA_TOLERANCE: f64 = 1e-3;
 /// The smallest relative eigenvalue of the model's Hermitian part at each of `omega` (rad/s),
 /// over the DOFs of the identified couplings (NaN where an eigenproblem fails).
 pub fn min_eigenvalues(model: &MatrixModel, scale: &[f64], omega: &[f64]) -> Vec<f64> {
-    let groups = groups(model, scale);
+    let groups = groups(model, scale, false);
     omega
         .iter()
         .map(|&w| groups.iter().map(|g| g.min_eigenvalue(w)).fold(f64::INFINITY, f64::min))

@@ -152,7 +152,10 @@ fn compact(
         let blocks = w.test().worst().map_or(0.0, |(_, v)| v);
         (w, blocks, blocks - PASSIVITY_SLACK * blocks.abs() - mimo::NEGATIVE)
     });
-    let unit = vec![1.0; data.n_dofs()];
+    // Each diagonal is tested relative to its damping peak, as the matrix is: the Hamiltonian of
+    // the test is scaled by 1/ε (ε = 2e-9 relative), and a diagonal in its own units (10⁶ and
+    // more) left its eigenvalues scattered.
+    let scale = super::whole::dof_scales(data);
     // Why the last order tried was refused (the search tries several).
     let refused = std::cell::Cell::new(None);
     let accept = |sys: &crate::StateSpace| -> bool {
@@ -180,7 +183,7 @@ fn compact(
             return true;
         }
         for &k in &diagonals {
-            match mimo::test_system(sys, &[k], &unit) {
+            match mimo::test_system(sys, &[k], &scale) {
                 Ok(Some(t)) if t.passive => {}
                 Ok(None) => {}
                 _ => {

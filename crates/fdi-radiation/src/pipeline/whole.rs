@@ -9,7 +9,7 @@ const DATA_SLACK: f64 = 1.05;
 
 /// The DOF scales of the relative eigenvalues: the peak of each diagonal damping over the data
 /// (1 where a diagonal has none).
-fn dof_scales(data: &MatrixData) -> Vec<f64> {
+pub(super) fn dof_scales(data: &MatrixData) -> Vec<f64> {
     (0..data.n_dofs())
         .map(|d| {
             let peak = data.damping(d, d).iter().copied().fold(0.0, f64::max);
