@@ -249,8 +249,9 @@ fn a_gap_in_the_grid_is_flagged_and_the_models_hold_against_the_dense_run() {
     }
 }
 
-/// The exact whole-matrix test against a dense scan: every frequency where the scan finds the
-/// Hermitian part of the whole matrix clearly negative lies in a reported band, and every
+/// The exact whole-matrix test against a dense scan, with the defaults and on the matrices that
+/// `--passivity enforce` made (tested after enforcement): every frequency where the scan finds
+/// the Hermitian part of the whole matrix clearly negative lies in a reported band, and every
 /// frequency well inside a band is negative. The bands are bounded by the Hamiltonian's
 /// imaginary eigenvalues; on the FPSO two of them were computed 3e-5 (relative 1e-4) off the
 /// axis and taken for a mirrored pair, which hid the band 0.21..0.30 rad/s.
@@ -273,9 +274,16 @@ fn the_whole_matrix_bands_agree_with_a_dense_scan() {
             .filter(|p| p.exists()),
     );
     let mut tested = 0;
-    for path in &files {
-        let name = path.file_name().unwrap().to_string_lossy();
-        let (_, _, id) = fit(path);
+    let enforce = FitConfig {
+        passivity: Some(fdi_radiation::PassivityMode::Enforce),
+        ..FitConfig::default()
+    };
+    for (path, config) in
+        files.iter().flat_map(|p| [(p, FitConfig::default()), (p, enforce.clone())])
+    {
+        let name =
+            format!("{} ({:?})", path.file_name().unwrap().to_string_lossy(), config.passivity);
+        let (_, _, id) = fit_with(path, config);
         let Some(whole) = &id.whole_matrix else { continue };
         let t = whole.test();
         if !t.exact {
@@ -302,7 +310,7 @@ fn the_whole_matrix_bands_agree_with_a_dense_scan() {
             );
         }
     }
-    assert!(tested >= 4, "{tested} of {} files had an exact whole-matrix test", files.len());
+    assert!(tested >= 8, "{tested} of {} runs had an exact whole-matrix test", 2 * files.len());
 }
 
 /// The smallest eigenvalue of the Hermitian part of `S K S` (`K` row-major `n × n` of the
