@@ -418,16 +418,17 @@ impl Group<'_> {
         let negative = self.each(&grid, |w| self.scan_negative(w));
         let changes: Vec<usize> =
             (1..grid.len()).filter(|&j| negative[j - 1] != negative[j]).collect();
-        let bisect = |j: usize| {
-            let (mut a, mut b) = (grid[j - 1], grid[j]);
-            let fa_neg = negative[j - 1];
-            for _ in 0..40 {
-                let mid = (a * b).sqrt();
-                if self.scan_negative(mid) == fa_neg { a = mid } else { b = mid }
-            }
-            (a * b).sqrt()
-        };
-        self.each_of(&changes, bisect)
+        self.each_of(&changes, |j| self.bisect(grid[j - 1], grid[j], negative[j - 1], 40))
+    }
+
+    /// The crossing of `−NEGATIVE` in `[a, b]`, where [`Self::scan_negative`] is `a_negative`
+    /// at `a` and not at `b`: `steps` geometric bisections.
+    fn bisect(&self, mut a: f64, mut b: f64, a_negative: bool, steps: usize) -> f64 {
+        for _ in 0..steps {
+            let mid = (a * b).sqrt();
+            if self.scan_negative(mid) == a_negative { a = mid } else { b = mid }
+        }
+        (a * b).sqrt()
     }
 
     /// `f` at each of `ws`, in order: on the worker threads when the group is tested in
@@ -503,14 +504,8 @@ impl Group<'_> {
                 kept.push(candidates[j - 1]);
             }
         }
-        let bisect = |(mut a, mut b, a_negative): (f64, f64, bool)| {
-            for _ in 0..BISECTIONS {
-                let mid = (a * b).sqrt();
-                if self.scan_negative(mid) == a_negative { a = mid } else { b = mid }
-            }
-            (a * b).sqrt()
-        };
-        let mut out = self.each_of(&brackets, bisect);
+        let mut out =
+            self.each_of(&brackets, |(a, b, a_negative)| self.bisect(a, b, a_negative, BISECTIONS));
         out.extend(kept);
         out.sort_by(f64::total_cmp);
         out.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
