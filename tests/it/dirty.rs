@@ -249,6 +249,22 @@ fn a_gap_in_the_grid_is_flagged_and_the_models_hold_against_the_dense_run() {
     }
 }
 
+/// Checks the bands `test` reports against a dense scan `(ω, λ_min)`: every frequency where the
+/// scan is clearly negative (below −1e-6) lies in a band (edges padded by 1e-3 relative), and
+/// every frequency well inside a band (by 1e-3) is negative.
+fn assert_bands_match(name: &str, test: &fdi_radiation::mimo::MimoTest, scan: &[(f64, f64)]) {
+    let bands: Vec<(f64, f64)> = test.bands.iter().map(|b| (b.lo, b.hi)).collect();
+    for &(w, l) in scan {
+        let within = bands.iter().any(|&(a, b)| w >= a * (1.0 - 1e-3) && w <= b * (1.0 + 1e-3));
+        assert!(
+            l >= -1e-6 || within,
+            "{name}: λ_min({w:.5}) = {l:.3e}, outside the bands {bands:?}"
+        );
+        let inside = bands.iter().any(|&(a, b)| w > a * (1.0 + 1e-3) && w < b * (1.0 - 1e-3));
+        assert!(l < 0.0 || !inside, "{name}: λ_min({w:.5}) = {l:.3e}, inside the bands {bands:?}");
+    }
+}
+
 /// The exact whole-matrix test against a dense scan, with the defaults and on the matrices that
 /// `--passivity enforce` made (tested after enforcement): every frequency where the scan finds
 /// the Hermitian part of the whole matrix clearly negative lies in a reported band, and every
@@ -293,22 +309,8 @@ fn the_whole_matrix_bands_agree_with_a_dense_scan() {
         let (lo, hi) = (id.omega[0] / 10.0, id.omega[id.omega.len() - 1] * 10.0);
         let grid = fdi_fit::log_grid(lo, hi, 4000);
         let lambda = fdi_radiation::mimo::min_eigenvalues(&id.matrix, &whole.scale, &grid);
-        let bands: Vec<(f64, f64)> = t.bands.iter().map(|b| (b.lo, b.hi)).collect();
-        let within = |w: f64, pad: f64| {
-            bands.iter().any(|&(a, b)| w >= a * (1.0 - pad) && w <= b * (1.0 + pad))
-        };
-        let well_inside =
-            |w: f64| bands.iter().any(|&(a, b)| w > a * (1.0 + 1e-3) && w < b * (1.0 - 1e-3));
-        for (&w, &l) in grid.iter().zip(&lambda) {
-            assert!(
-                l >= -1e-6 || within(w, 1e-3),
-                "{name}: λ_min({w:.5}) = {l:.3e}, outside the bands {bands:?}"
-            );
-            assert!(
-                l < 0.0 || !well_inside(w),
-                "{name}: λ_min({w:.5}) = {l:.3e}, inside the bands {bands:?}"
-            );
-        }
+        let scan: Vec<(f64, f64)> = grid.into_iter().zip(lambda).collect();
+        assert_bands_match(&name, t, &scan);
     }
     assert!(tested >= 8, "{tested} of {} runs had an exact whole-matrix test", 2 * files.len());
 }
@@ -357,20 +359,11 @@ fn the_compact_bands_agree_with_a_dense_scan() {
         tested += 1;
         let sys = &compact.reduction.system;
         let (lo, hi) = (id.omega[0] / 10.0, id.omega[id.omega.len() - 1] * 10.0);
-        let bands: Vec<(f64, f64)> = t.bands.iter().map(|b| (b.lo, b.hi)).collect();
-        for w in fdi_fit::log_grid(lo, hi, 3000) {
-            let l = min_hermitian(&sys.eval_jw(w), sys.n_inputs, &t.dofs, &whole.scale);
-            let within = bands.iter().any(|&(a, b)| w >= a * (1.0 - 1e-3) && w <= b * (1.0 + 1e-3));
-            assert!(
-                l >= -1e-6 || within,
-                "{name}: compact λ_min({w:.5}) = {l:.3e}, outside the bands {bands:?}"
-            );
-            let inside = bands.iter().any(|&(a, b)| w > a * (1.0 + 1e-3) && w < b * (1.0 - 1e-3));
-            assert!(
-                l < 0.0 || !inside,
-                "{name}: compact λ_min({w:.5}) = {l:.3e}, inside the bands {bands:?}"
-            );
-        }
+        let scan: Vec<(f64, f64)> = fdi_fit::log_grid(lo, hi, 3000)
+            .into_iter()
+            .map(|w| (w, min_hermitian(&sys.eval_jw(w), sys.n_inputs, &t.dofs, &whole.scale)))
+            .collect();
+        assert_bands_match(&format!("{name} (compact)"), t, &scan);
     }
     assert!(
         tested >= 3,

@@ -73,6 +73,9 @@ const BISECTIONS: usize = 26;
 /// The scan of [`Group::crossings`] that needs no Hamiltonian: six decades in steps of 4 %.
 const SCAN_POINTS: usize = 361;
 
+/// Frequencies per task of a scan on the worker threads (one evaluation is a few µs).
+const SCAN_CHUNK: usize = 8;
+
 /// Margin of the enforced constraints above the target, relative to the size of `S H S` at
 /// the constraint's frequency.
 const MARGIN: f64 = 1e-6;
@@ -413,12 +416,46 @@ impl Group<'_> {
     /// Frequencies where `λ_min` crosses `−NEGATIVE`, from sign changes on a logarithmic grid
     /// refined by bisection (for groups too large for the Hamiltonian's eigenvalues).
     fn grid_crossings(&self) -> Vec<f64> {
+        self.search(GRID_POINTS, &[], 40)
+    }
+
+    /// The crossings of `−NEGATIVE`, ascending: every sign change of [`Self::scan_negative`]
+    /// on `scan_points` over six decades about the typical frequency, and in a window of
+    /// [`WINDOW_POINTS`] within a factor `1 ± WINDOW` of each of `candidates`, bisected
+    /// `bisections` times; with the candidates whose window shows no sign change.
+    fn search(&self, scan_points: usize, candidates: &[f64], bisections: usize) -> Vec<f64> {
         let typical = self.typical_frequency();
-        let grid = fdi_fit::log_grid(typical * 1e-3, typical * 1e3, GRID_POINTS);
-        let negative = self.each(&grid, |w| self.scan_negative(w));
-        let changes: Vec<usize> =
-            (1..grid.len()).filter(|&j| negative[j - 1] != negative[j]).collect();
-        self.each_of(&changes, |j| self.bisect(grid[j - 1], grid[j], negative[j - 1], 40))
+        let mut windows: Vec<Vec<f64>> =
+            vec![fdi_fit::log_grid(typical * 1e-3, typical * 1e3, scan_points)];
+        windows.extend(
+            candidates
+                .iter()
+                .map(|&c| fdi_fit::log_grid(c / (1.0 + WINDOW), c * (1.0 + WINDOW), WINDOW_POINTS)),
+        );
+        let points: Vec<f64> = windows.iter().flatten().copied().collect();
+        let negative = self.each(&points, SCAN_CHUNK, |w| self.scan_negative(w));
+        let mut brackets: Vec<(f64, f64, bool)> = Vec::new();
+        let mut kept = Vec::new();
+        let mut start = 0;
+        for (j, w) in windows.iter().enumerate() {
+            let v = &negative[start..start + w.len()];
+            start += w.len();
+            let before = brackets.len();
+            for q in 1..w.len() {
+                if v[q - 1] != v[q] {
+                    brackets.push((w[q - 1], w[q], v[q - 1]));
+                }
+            }
+            if j > 0 && brackets.len() == before {
+                kept.push(candidates[j - 1]);
+            }
+        }
+        let mut out =
+            self.each(&brackets, 1, |(a, b, a_negative)| self.bisect(a, b, a_negative, bisections));
+        out.extend(kept);
+        out.sort_by(f64::total_cmp);
+        out.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+        out
     }
 
     /// The crossing of `−NEGATIVE` in `[a, b]`, where [`Self::scan_negative`] is `a_negative`
@@ -431,22 +468,18 @@ impl Group<'_> {
         (a * b).sqrt()
     }
 
-    /// `f` at each of `ws`, in order: on the worker threads when the group is tested in
-    /// parallel (each value is computed alone, so the results are those of the serial loop).
-    fn each<R: Send, F: Fn(f64) -> R + Sync>(&self, ws: &[f64], f: F) -> Vec<R> {
-        if self.parallel {
+    /// `f` of each of `items`, in order: on the worker threads, in tasks of at least
+    /// `min_len` items, when the group is tested in parallel (each value is computed alone, so
+    /// the results are those of the serial loop).
+    fn each<T: Copy + Sync, R: Send, F: Fn(T) -> R + Sync>(
+        &self,
+        items: &[T],
+        min_len: usize,
+        f: F,
+    ) -> Vec<R> {
+        if self.parallel && items.len() > min_len {
             use rayon::prelude::*;
-            ws.par_iter().with_min_len(8).map(|&w| f(w)).collect()
-        } else {
-            ws.iter().map(|&w| f(w)).collect()
-        }
-    }
-
-    /// `f` of each of `items`, in order, one task each when the group is tested in parallel.
-    fn each_of<T: Copy + Sync, R: Send, F: Fn(T) -> R + Sync>(&self, items: &[T], f: F) -> Vec<R> {
-        if self.parallel && items.len() > 1 {
-            use rayon::prelude::*;
-            items.par_iter().map(|&x| f(x)).collect()
+            items.par_iter().with_min_len(min_len).map(|&x| f(x)).collect()
         } else {
             items.iter().map(|&x| f(x)).collect()
         }
@@ -478,38 +511,7 @@ impl Group<'_> {
             return Some(self.grid_crossings());
         }
         let candidates = self.candidates()?;
-        let typical = self.typical_frequency();
-        let mut windows: Vec<Vec<f64>> =
-            vec![fdi_fit::log_grid(typical * 1e-3, typical * 1e3, SCAN_POINTS)];
-        windows.extend(
-            candidates
-                .iter()
-                .map(|&c| fdi_fit::log_grid(c / (1.0 + WINDOW), c * (1.0 + WINDOW), WINDOW_POINTS)),
-        );
-        let points: Vec<f64> = windows.iter().flatten().copied().collect();
-        let negative = self.each(&points, |w| self.scan_negative(w));
-        let mut brackets: Vec<(f64, f64, bool)> = Vec::new();
-        let mut kept = Vec::new();
-        let mut start = 0;
-        for (j, w) in windows.iter().enumerate() {
-            let v = &negative[start..start + w.len()];
-            start += w.len();
-            let before = brackets.len();
-            for q in 1..w.len() {
-                if v[q - 1] != v[q] {
-                    brackets.push((w[q - 1], w[q], v[q - 1]));
-                }
-            }
-            if j > 0 && brackets.len() == before {
-                kept.push(candidates[j - 1]);
-            }
-        }
-        let mut out =
-            self.each_of(&brackets, |(a, b, a_negative)| self.bisect(a, b, a_negative, BISECTIONS));
-        out.extend(kept);
-        out.sort_by(f64::total_cmp);
-        out.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
-        Some(out)
+        Some(self.search(SCAN_POINTS, &candidates, BISECTIONS))
     }
 
     /// The Hamiltonian's candidate crossings, rad/s, ascending; `None` when the eigensolver
@@ -603,7 +605,7 @@ impl Group<'_> {
             previous = true;
         }
         let edges: Vec<(f64, f64)> = bands.iter().map(|b| (b.lo, b.hi)).collect();
-        let worst = self.each_of(&edges, |(lo, hi)| self.worst_in(lo, hi));
+        let worst = self.each(&edges, 1, |(lo, hi)| self.worst_in(lo, hi));
         for (b, (w, v)) in bands.iter_mut().zip(worst) {
             b.omega_worst = w;
             b.worst = v;
@@ -634,7 +636,7 @@ impl Group<'_> {
         let (a0, b0) = (lo_s.ln(), hi_s.ln());
         let n = 192;
         let pts: Vec<f64> = (0..=n).map(|j| (a0 + (b0 - a0) * j as f64 / n as f64).exp()).collect();
-        let vals = self.each(&pts, |w| self.min_eigenvalue(w));
+        let vals = self.each(&pts, SCAN_CHUNK, |w| self.min_eigenvalue(w));
         // Golden section about each of the three lowest local minima of the scan.
         let mut minima: Vec<usize> = (0..=n)
             .filter(|&j| (j == 0 || vals[j] <= vals[j - 1]) && (j == n || vals[j] <= vals[j + 1]))
@@ -668,7 +670,7 @@ impl Group<'_> {
             (w, self.min_eigenvalue(w))
         };
         let starts: Vec<usize> = minima.iter().take(3).copied().collect();
-        for (w, v) in self.each_of(&starts, golden) {
+        for (w, v) in self.each(&starts, 1, golden) {
             if v < best.1 {
                 best = (w, v);
             }
