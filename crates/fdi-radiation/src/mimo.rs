@@ -73,6 +73,20 @@ const BISECTIONS: usize = 26;
 /// The scan of [`Group::crossings`] that needs no Hamiltonian: six decades in steps of 4 %.
 const SCAN_POINTS: usize = 361;
 
+/// The scan of a band for its worst value ([`Group::worst_in`]): steps of at most this (in
+/// `ln ω`, 1 %), with at least [`WORST_MIN_POINTS`] and at most [`WORST_MAX_POINTS`] points.
+const WORST_STEP: f64 = 0.01;
+
+/// At least this many points in a band's scan.
+const WORST_MIN_POINTS: usize = 24;
+
+/// At most this many points in a band's scan (a band to ∞ spans six decades: 3.6 % steps).
+const WORST_MAX_POINTS: usize = 192;
+
+/// The golden sections about a band's lowest minima stop at this width in `ln ω` (1e-7
+/// relative): the worst value is then exact to its rounding, the minimum being quadratic.
+const WORST_TOLERANCE: f64 = 1e-7;
+
 /// Frequencies per task of a scan on the worker threads (one evaluation is a few µs).
 const SCAN_CHUNK: usize = 8;
 
@@ -634,7 +648,8 @@ impl Group<'_> {
         let lo_s = if lo > 0.0 { lo } else { hi.min(self.typical_frequency()) * 1e-3 };
         let hi_s = if hi.is_finite() { hi } else { lo_s.max(self.typical_frequency()) * 1e3 };
         let (a0, b0) = (lo_s.ln(), hi_s.ln());
-        let n = 192;
+        let n =
+            (((b0 - a0) / WORST_STEP).ceil() as usize).clamp(WORST_MIN_POINTS, WORST_MAX_POINTS);
         let pts: Vec<f64> = (0..=n).map(|j| (a0 + (b0 - a0) * j as f64 / n as f64).exp()).collect();
         let vals = self.each(&pts, SCAN_CHUNK, |w| self.min_eigenvalue(w));
         // Golden section about each of the three lowest local minima of the scan.
@@ -651,7 +666,10 @@ impl Group<'_> {
             let mut b = pts[(j + 1).min(n)].ln();
             let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
             let (mut fc, mut fd) = (f(c), f(d));
-            for _ in 0..40 {
+            for _ in 0..60 {
+                if b - a <= WORST_TOLERANCE {
+                    break;
+                }
                 if fc < fd {
                     b = d;
                     d = c;
@@ -700,10 +718,22 @@ pub(crate) fn test_in(
     scale: &[f64],
     parallel: bool,
 ) -> Result<Option<MimoTest>, RadiationError> {
-    let Some(dofs) = testable_dofs(model) else { return Ok(None) };
+    test_beside(model, scale, parallel, || ()).0
+}
+
+/// [`test_in`], with `beside` run on the worker threads during the test when `parallel` is
+/// set (after it otherwise): the work that does not depend on the test, scheduled behind the
+/// groups' eigenproblems so that those start first, one per idle thread.
+pub(crate) fn test_beside<R: Send>(
+    model: &MatrixModel,
+    scale: &[f64],
+    parallel: bool,
+    beside: impl FnOnce() -> R + Send,
+) -> (Result<Option<MimoTest>, RadiationError>, R) {
+    let Some(dofs) = testable_dofs(model) else { return (Ok(None), beside()) };
     let groups = groups(model, scale, parallel);
     if groups.iter().any(|g| g.m() > MAX_TEST_DOFS) {
-        return Ok(None);
+        return (Ok(None), beside());
     }
     /// A group's crossings and bands.
     type Found = Option<(Vec<f64>, Vec<MimoBand>)>;
@@ -712,20 +742,46 @@ pub(crate) fn test_in(
         let b = g.bands(&c);
         Some((c, b))
     };
-    let results: Vec<Found> = if parallel && groups.len() > 1 {
-        // The largest eigenproblem first, on this thread; the others wait to be taken by idle
-        // threads (each group's eigenproblem is one serial task: started last, the largest would
-        // finish last).
-        use rayon::prelude::*;
+    let mut results: Vec<Found> = (0..groups.len()).map(|_| None).collect();
+    let side = if parallel {
+        // Largest first: each group's eigenproblem is one serial task, and a thief takes the
+        // oldest job of this thread's queue. So the other groups are queued in descending size,
+        // then `beside`, while this thread takes the largest group; a thread free of its group
+        // takes the next one, or `beside`.
         let mut order: Vec<usize> = (0..groups.len()).collect();
         order.sort_by_key(|&g| std::cmp::Reverse(groups[g].n_states()));
-        let mut found: Vec<(usize, Found)> =
-            order.par_iter().map(|&g| (g, one(&groups[g]))).collect();
-        found.sort_by_key(|r| r.0);
-        found.into_iter().map(|r| r.1).collect()
+        let mut slots: Vec<Option<&mut Found>> = results.iter_mut().map(Some).collect();
+        let (one, groups) = (&one, &groups);
+        rayon::scope(|s| {
+            for &g in order.iter().skip(1) {
+                if let Some(slot) = slots[g].take() {
+                    s.spawn(move |_| *slot = one(&groups[g]));
+                }
+            }
+            let largest = order.first().and_then(|&g| Some((g, slots[g].take()?)));
+            let run_largest = || {
+                if let Some((g, slot)) = largest {
+                    *slot = one(&groups[g]);
+                }
+            };
+            rayon::join(run_largest, beside).1
+        })
     } else {
-        groups.iter().map(one).collect()
+        for (slot, g) in results.iter_mut().zip(&groups) {
+            *slot = one(g);
+        }
+        beside()
     };
+    (finish(&groups, dofs, results), side)
+}
+
+/// The whole-matrix result from each group's crossings and bands (`None`: its eigensolver
+/// failed): the bands of different groups that overlap merged.
+fn finish(
+    groups: &[Group<'_>],
+    dofs: Vec<usize>,
+    results: Vec<Option<(Vec<f64>, Vec<MimoBand>)>>,
+) -> Result<Option<MimoTest>, RadiationError> {
     let mut crossings = Vec::new();
     let mut bands: Vec<MimoBand> = Vec::new();
     let exact = groups.iter().all(|g| g.n_states() <= MAX_EXACT_STATES);

@@ -819,16 +819,13 @@ pub fn run_with_progress(
         jobs.iter().map(|j| (j.i, j.k, j.samples.kept.clone())).collect();
     let samples: Vec<CouplingSamples<'_>> =
         kept.iter().map(|(i, k, kept)| CouplingSamples { i: *i, k: *k, kept }).collect();
-    let whole_step = |notes: &mut Vec<Note>| {
-        whole::run(
-            data,
-            &matrix,
-            &samples,
-            plan.passivity,
-            plan.options.r2_threshold,
-            plan.parallel,
-            notes,
-        )
+    let whole_step = whole::Step {
+        data,
+        matrix: &matrix,
+        samples: &samples,
+        mode: plan.passivity,
+        threshold: plan.options.r2_threshold,
+        parallel: plan.parallel,
     };
     let assemble = |m: &MatrixModel| {
         let ss = m.to_state_space();
@@ -837,14 +834,12 @@ pub fn run_with_progress(
     };
     let (outcome, state_space) = if plan.parallel && plan.passivity != PassivityMode::Enforce {
         // Only enforcement changes models: otherwise the verdicts are judged and the state
-        // space assembled during the whole-matrix test, on the other cores.
-        let (outcome, ((), state_space)) = rayon::join(
-            || whole_step(&mut notes),
-            || rayon::join(|| judge_all(&mut jobs, &matrix), || assemble(&matrix)),
-        );
+        // space assembled during the whole-matrix test, behind its eigenproblems.
+        let beside = || rayon::join(|| judge_all(&mut jobs, &matrix), || assemble(&matrix)).1;
+        let (outcome, state_space) = whole_step.run(&mut notes, beside);
         (outcome?, state_space)
     } else {
-        let outcome = whole_step(&mut notes)?;
+        let outcome = whole_step.run(&mut notes, || ()).0?;
         let last = outcome.enforced.as_ref().unwrap_or(&matrix);
         judge_all(&mut jobs, last);
         let state_space = assemble(last);
