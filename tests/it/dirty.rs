@@ -371,3 +371,74 @@ fn the_compact_bands_agree_with_a_dense_scan() {
         files.len()
     );
 }
+
+/// `--compact` repairs the diagonals a truncation leaves slightly non-passive (their damping
+/// dips to −1e-8 .. −3e-3 of its peak, mostly below 0.03 rad/s) by changing their rows of `C`:
+/// on a dense scan from a hundredth of the first frequency to a hundred times the last, every
+/// diagonal whose own model is passive has `Re K_kk(jω) ≥ 0` (to 1e-9 of its damping peak) in
+/// the compact realisation, `K(0) = 0` still holds, and every coupling keeps the R² rule. The
+/// repair must have run on some of the files: on the FPSO it takes `--compact` from 101 to 60
+/// states.
+#[test]
+fn the_compact_diagonals_are_passive_between_and_beyond_the_samples() {
+    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
+    let mut files: Vec<PathBuf> =
+        ["coarse_gap.nc", "lid_cylinder.nc", "two_body_wec.nc"].map(fixture).to_vec();
+    files.extend(
+        ["wamit-fpso/fpso.1", "nemoh-ellipsoid/RadiationCoefficients.tec"]
+            .map(|f| shared.join(f))
+            .into_iter()
+            .filter(|p| p.exists()),
+    );
+    let mut repaired = 0;
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy();
+        let config = FitConfig { compact: Some(true), ..FitConfig::default() };
+        let (_, data, id) = fit_with(path, config);
+        let compact = id.compact.as_ref().unwrap_or_else(|| panic!("{name}: no compact model"));
+        let sys = &compact.reduction.system;
+        let n = sys.n_inputs;
+        repaired += compact.reduction.repaired.len();
+        let (lo, hi) = (id.omega[0] / 100.0, id.omega[id.omega.len() - 1] * 100.0);
+        let grid = fdi_fit::log_grid(lo, hi, 6000);
+        let responses: Vec<Vec<num_complex::Complex64>> =
+            grid.iter().map(|&w| sys.eval_jw(w)).collect();
+        let passive_diagonals = id
+            .matrix
+            .couplings
+            .iter()
+            .filter(|c| c.i == c.k && c.model.passivity.as_ref().is_some_and(|p| p.passive));
+        for c in passive_diagonals {
+            let k = c.i;
+            let peak = data.damping(k, k).iter().copied().fold(0.0, f64::max);
+            for (w, r) in grid.iter().zip(&responses) {
+                let re = r[k * n + k].re;
+                assert!(
+                    re >= -1e-9 * peak,
+                    "{name}: Re K_{0}{0}(j{w:.5}) = {re:.3e}, {1:.2e} of the damping peak",
+                    k + 1,
+                    re / peak
+                );
+            }
+            let k0 = sys.eval_jw(0.0)[k * n + k].norm();
+            assert!(k0 <= 1e-9 * peak, "{name}: |K_{0}{0}(0)| = {k0:.3e}", k + 1);
+        }
+        for change in &compact.reduction.couplings {
+            let tolerance = fdi_radiation::reduce::DEFAULT_TOLERANCE;
+            let need = if change.before() >= 0.99 {
+                (change.before() - tolerance).max(0.99)
+            } else {
+                change.before() - tolerance
+            };
+            assert!(
+                change.after() >= need - 1e-12,
+                "{name}: {}-{} min(R²) {:.4} → {:.4}",
+                change.i + 1,
+                change.k + 1,
+                change.before(),
+                change.after()
+            );
+        }
+    }
+    assert!(repaired >= 3, "{repaired} diagonals repaired over {} files", files.len());
+}

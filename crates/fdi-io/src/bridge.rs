@@ -153,6 +153,7 @@ impl ModelFile {
                     error_bound: r.bound,
                     refitted: r.refitted,
                     method: r.method.name().to_owned(),
+                    repaired_diagonals: r.repaired.iter().map(|k| k + 1).collect(),
                     couplings: r
                         .couplings
                         .iter()

@@ -118,6 +118,10 @@ pub struct CompactFile {
     /// `balanced` in files written before the column realisation.
     #[serde(default = "balanced")]
     pub method: String,
+    /// The diagonals (1-based DOFs) whose rows of the output matrix were changed to make them
+    /// passive; empty (and absent in files written before the repair) when none was.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub repaired_diagonals: Vec<usize>,
     /// Every coupling: R² of the compact model's entry against the coupling's samples.
     pub couplings: Vec<CompactCoupling>,
 }

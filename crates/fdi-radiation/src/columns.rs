@@ -875,7 +875,7 @@ pub fn columns(
     fitted: &Fitted<'_>,
     data: &MatrixData,
     options: &CompactOptions,
-    accept: &dyn Fn(&StateSpace) -> bool,
+    accept: &dyn Fn(&StateSpace) -> reduce::Admission,
 ) -> Result<Option<Columns>, RadiationError> {
     let Targets { grid, targets, scaling } = Targets::new(fitted, data, options)?;
     let n = fitted.matrix.n_dofs;
@@ -982,10 +982,28 @@ pub fn columns(
         if cols.iter().any(|c| !c.joint) {
             sys.realization = Realization::Assembled;
         }
-        if accept(&sys) {
+        let admitted = match accept(&sys) {
+            reduce::Admission::Refused => None,
+            reduce::Admission::Accepted => Some((sys, Vec::new())),
+            reduce::Admission::Repaired { system, diagonals } => Some((system, diagonals)),
+        };
+        let judged = admitted.and_then(|(sys, repaired)| {
             let response = reduce::responses(&sys, false, &grid);
             let after: Vec<(f64, f64)> =
                 targets.iter().map(|t| reduce::r2_of(t, &grid, &response, n)).collect();
+            // A repaired system meets the R² rule again, or is refused.
+            let meets = repaired.is_empty()
+                || targets.iter().zip(&after).all(|(t, &a)| {
+                    reduce::meets(
+                        t.before,
+                        a,
+                        options.tolerance,
+                        options.floor.unwrap_or(f64::NEG_INFINITY),
+                    )
+                });
+            meets.then_some((sys, repaired, after))
+        });
+        if let Some((sys, repaired, after)) = judged {
             let compact = reduce::Compact {
                 system: sys,
                 full_states: block_states,
@@ -997,6 +1015,7 @@ pub fn columns(
                 bound: 0.0,
                 static_correction: 0.0,
                 couplings: reduce::changes(&targets, &after),
+                repaired,
             };
             return Ok(Some(Columns { compact, columns: cols }));
         }

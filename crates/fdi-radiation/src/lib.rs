@@ -100,6 +100,7 @@ mod options;
 pub mod passivity;
 pub mod pipeline;
 pub mod reduce;
+mod repair;
 mod statespace;
 pub mod stepping;
 mod structured;

@@ -408,6 +408,9 @@ pub enum Note {
         bound: f64,
         /// The coupling whose `min(R²_A, R²_B)` dropped most, before and after.
         largest_loss: Option<((usize, usize), f64, f64)>,
+        /// The diagonals (zero-based) whose rows of `C` were changed to make them passive
+        /// ([`crate::reduce::Compact::repaired`]).
+        repaired: Vec<usize>,
     },
     /// A compact realisation was asked for and not used: the block sum is written.
     CompactRejected {

@@ -356,7 +356,7 @@ pub fn static_gain(ss: &StateSpace) -> Option<Vec<f64>> {
 }
 
 /// `X = −A⁻¹ B`, the steady states under unit inputs.
-fn static_states(ss: &StateSpace) -> Option<Mat<f64>> {
+pub(crate) fn static_states(ss: &StateSpace) -> Option<Mat<f64>> {
     let (n, m) = (ss.n_states, ss.n_inputs);
     let a = Mat::<f64>::from_fn(n, n, |i, j| -ss.a[i * n + j]);
     let b = Mat::<f64>::from_fn(n, m, |i, j| ss.b[i * m + j]);
@@ -494,7 +494,7 @@ pub fn to_modal(ss: &StateSpace) -> Option<StateSpace> {
 
 /// `(jωI − A)⁻¹ B`, `n × m` row-major, for a system in the form of [`to_modal`] (1×1 and
 /// rotation 2×2 diagonal blocks); by LU otherwise.
-fn state_response(ss: &StateSpace, modal: bool, omega: f64) -> Vec<Complex64> {
+pub(crate) fn state_response(ss: &StateSpace, modal: bool, omega: f64) -> Vec<Complex64> {
     let (n, m) = (ss.n_states, ss.n_inputs);
     let s = Complex64::new(0.0, omega);
     let mut x = vec![Complex64::new(0.0, 0.0); n * m];
@@ -589,6 +589,23 @@ impl CompactMethod {
     }
 }
 
+/// What the `accept` of a compaction ([`compact`]) says of a candidate system.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Admission {
+    /// Refused.
+    Refused,
+    /// Accepted as it is.
+    Accepted,
+    /// Accepted once changed (a passivity repair): the R² rule is checked again on `system`.
+    Repaired {
+        /// The changed system: the same `A` and `B`, `D = 0`, `K(0) = 0`.
+        system: StateSpace,
+        /// The diagonals (zero-based) whose rows of `C` were changed.
+        diagonals: Vec<usize>,
+    },
+}
+
 /// The outcome of [`compact`].
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -617,6 +634,9 @@ pub struct Compact {
     pub static_correction: f64,
     /// Every identified coupling, in `(i, k)` order.
     pub couplings: Vec<CouplingChange>,
+    /// The diagonals (zero-based) whose rows of `C` were changed to make them passive
+    /// ([`Admission::Repaired`]); empty when none was.
+    pub repaired: Vec<usize>,
 }
 
 impl Compact {
@@ -1044,7 +1064,7 @@ pub fn compact(
     fitted: &Fitted<'_>,
     data: &MatrixData,
     options: &CompactOptions,
-    accept: &dyn Fn(&StateSpace) -> bool,
+    accept: &dyn Fn(&StateSpace) -> Admission,
 ) -> Result<Compact, RadiationError> {
     let start = fitted.matrix.to_state_space().system;
     compact_start(fitted, data, options, accept, &start)
@@ -1065,7 +1085,7 @@ pub fn compact_start(
     fitted: &Fitted<'_>,
     data: &MatrixData,
     options: &CompactOptions,
-    accept: &dyn Fn(&StateSpace) -> bool,
+    accept: &dyn Fn(&StateSpace) -> Admission,
     start: &StateSpace,
 ) -> Result<Compact, RadiationError> {
     let Targets { grid, targets, scaling } = Targets::new(fitted, data, options)?;
@@ -1109,10 +1129,23 @@ pub fn compact_start(
             None => sys.is_stable().then_some((sys, false, trunc, correction)),
         }
     };
-    let found = |sys: StateSpace,
+    // `accept` where `check` asks for it; a repaired system is judged again.
+    let admit = |sys: StateSpace, modal: bool, after: Vec<(f64, f64)>, check: bool| {
+        if !check {
+            return Some((sys, after, Vec::new()));
+        }
+        match accept(&sys) {
+            Admission::Refused => None,
+            Admission::Accepted => Some((sys, after, Vec::new())),
+            Admission::Repaired { system, diagonals } => {
+                let (after, ok) = judge(&system, modal);
+                ok.iter().all(|&o| o).then_some((system, after, diagonals))
+            }
+        }
+    };
+    let found = |(sys, after, repaired): (StateSpace, Vec<(f64, f64)>, Vec<usize>),
                  trunc: &Truncation,
                  correction: f64,
-                 after: &[(f64, f64)],
                  refitted: bool| Compact {
         system: sys,
         full_states: block_states,
@@ -1123,7 +1156,8 @@ pub fn compact_start(
         scaling: scaling.clone(),
         bound: trunc.bound,
         static_correction: correction,
-        couplings: changes(after),
+        couplings: changes(&after),
+        repaired,
     };
     // The R² rule first, `accept` (which may be costly) only where the R² rule passes; each
     // order is tried by truncation alone, then with C re-estimated (a least-squares problem per
@@ -1131,8 +1165,10 @@ pub fn compact_start(
     let truncate_at = |r: usize, check: bool| -> Option<Compact> {
         let (sys, modal, trunc, correction) = candidate(r)?;
         let (after, ok) = judge(&sys, modal);
-        (ok.iter().all(|&o| o) && (!check || accept(&sys)))
-            .then(|| found(sys, &trunc, correction, &after, false))
+        if !ok.iter().all(|&o| o) {
+            return None;
+        }
+        Some(found(admit(sys, modal, after, check)?, &trunc, correction, false))
     };
     let refit_at = |r: usize, check: bool| -> Option<Compact> {
         if r > MAX_REFIT_STATES {
@@ -1145,8 +1181,7 @@ pub fn compact_start(
             let refit = refitter.fit(&targets, &grid, &scaling, &weights)?;
             let (after, ok) = judge(&refit, modal);
             if ok.iter().all(|&o| o) {
-                return (!check || accept(&refit))
-                    .then(|| found(refit, &trunc, correction, &after, true));
+                return Some(found(admit(refit, modal, after, check)?, &trunc, correction, true));
             }
             weights.iter_mut().zip(&ok).filter(|(_, o)| !**o).for_each(|(w, _)| *w *= 4.0);
         }
@@ -1201,5 +1236,6 @@ pub fn compact_start(
         bound: 0.0,
         static_correction: 0.0,
         couplings: changes(&before),
+        repaired: Vec::new(),
     })
 }

@@ -104,7 +104,15 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
                 "the whole matrix was made {level}: its smallest eigenvalue was {worst_before:.3e} of the diagonal damping peaks{loss}"
             )
         }
-        Note::Compacted { method, candidates, states, block_states, bound, largest_loss } => {
+        Note::Compacted {
+            method,
+            candidates,
+            states,
+            block_states,
+            bound,
+            largest_loss,
+            repaired,
+        } => {
             use fdi_radiation::reduce::CompactMethod as M;
             let loss = loss_text(*largest_loss);
             let how = match method {
@@ -122,8 +130,15 @@ pub(crate) fn note(note: &Note, file: &str, plan: &Plan) -> String {
                     None => format!("{name} -"),
                 })
                 .collect();
+            let repair = if repaired.is_empty() {
+                String::new()
+            } else {
+                let names: Vec<String> =
+                    repaired.iter().map(|k| format!("{0}-{0}", k + 1)).collect();
+                format!("; the output matrix changed to keep {} passive", names.join(", "))
+            };
             format!(
-                "compact realisation: {states} states instead of {block_states} ({how}; states of the candidates: {}){loss}; the model file and the .ss hold it",
+                "compact realisation: {states} states instead of {block_states} ({how}; states of the candidates: {}){repair}{loss}; the model file and the .ss hold it",
                 tried.join(", ")
             )
         }

@@ -9,7 +9,8 @@
 use super::{Identification, Note};
 use crate::columns::{self, Column};
 use crate::mimo::{self, MimoTest};
-use crate::reduce::{self, CompactMethod, CompactOptions};
+use crate::reduce::{self, Admission, CompactMethod, CompactOptions};
+use crate::repair;
 use crate::{MatrixData, PassivityMode, RadiationError};
 
 /// How much more negative (relatively) the compact model's smallest eigenvalue may be than the
@@ -76,7 +77,7 @@ impl Identification {
         data: &MatrixData,
         options: &CompactOptions,
     ) -> Result<reduce::Compact, RadiationError> {
-        self.compaction_accepting(data, options, &|_| true)
+        self.compaction_accepting(data, options, &|_| Admission::Accepted)
     }
 
     /// [`Identification::compaction`], every order kept also accepted by `accept`.
@@ -88,7 +89,7 @@ impl Identification {
         &self,
         data: &MatrixData,
         options: &CompactOptions,
-        accept: &dyn Fn(&crate::StateSpace) -> bool,
+        accept: &dyn Fn(&crate::StateSpace) -> Admission,
     ) -> Result<reduce::Compact, RadiationError> {
         let thinned = data.thinned(super::MAX_FIT_FREQUENCIES);
         reduce::compact(&self.fitted(), thinned.as_ref().unwrap_or(data), options, accept)
@@ -118,6 +119,7 @@ pub(super) fn run(
                 block_states: model.reduction.full_states,
                 bound: model.reduction.bound,
                 largest_loss,
+                repaired: model.reduction.repaired.clone(),
             });
             Some(model)
         }
@@ -158,44 +160,61 @@ fn compact(
     let scale = super::whole::dof_scales(data);
     // Why the last order tried was refused (the search tries several).
     let refused = std::cell::Cell::new(None);
-    let accept = |sys: &crate::StateSpace| -> bool {
-        // The matrix first: a passive matrix has passive diagonals, so they need their own
-        // test only when the block sum is not passive as a matrix.
-        let mut matrix_passive = false;
-        if let Some((w, blocks, allowed)) = matrix {
-            match mimo::test_system(sys, &w.test().dofs, &w.scale) {
-                Ok(Some(t)) => {
-                    let compact = t.worst().map_or(0.0, |(_, v)| v);
-                    if compact < allowed {
-                        refused.set(Some(CompactRejection::LessPassive { compact, blocks }));
-                        return false;
-                    }
-                    matrix_passive = t.passive;
-                }
-                Ok(None) => {}
-                Err(_) => {
-                    refused.set(Some(CompactRejection::Failed));
-                    return false;
-                }
-            }
-        }
-        if matrix_passive {
-            return true;
-        }
-        for &k in &diagonals {
-            match mimo::test_system(sys, &[k], &scale) {
-                Ok(Some(t)) if t.passive => {}
-                Ok(None) => {}
-                _ => {
-                    refused.set(Some(CompactRejection::DiagonalNotPassive(k)));
-                    return false;
-                }
-            }
-        }
-        true
-    };
     let thinned = data.thinned(super::MAX_FIT_FREQUENCIES);
     let data = thinned.as_ref().unwrap_or(data);
+    // The matrix test: whether `sys` is no less passive than the block sum (`None`: refused),
+    // and whether it is passive.
+    let matrix_check = |sys: &crate::StateSpace| -> Option<bool> {
+        let Some((w, blocks, allowed)) = matrix else { return Some(false) };
+        match mimo::test_system(sys, &w.test().dofs, &w.scale) {
+            Ok(Some(t)) => {
+                let compact = t.worst().map_or(0.0, |(_, v)| v);
+                if compact < allowed {
+                    refused.set(Some(CompactRejection::LessPassive { compact, blocks }));
+                    return None;
+                }
+                Some(t.passive)
+            }
+            Ok(None) => Some(false),
+            Err(_) => {
+                refused.set(Some(CompactRejection::Failed));
+                None
+            }
+        }
+    };
+    let accept = |sys: &crate::StateSpace| -> Admission {
+        // The matrix first: a passive matrix has passive diagonals, so they need their own
+        // test only when the block sum is not passive as a matrix.
+        match matrix_check(sys) {
+            None => return Admission::Refused,
+            Some(true) => return Admission::Accepted,
+            Some(false) => {}
+        }
+        if diagonals.is_empty() {
+            return Admission::Accepted;
+        }
+        // The diagonals that are not passive are repaired (`crate::repair`); the repaired system
+        // is tested as a matrix again.
+        let Some((system, changed)) = repair::diagonals(sys, &diagonals, &scale, data.omega())
+        else {
+            let k = diagonals
+                .iter()
+                .copied()
+                .find(
+                    |&k| !matches!(mimo::test_system(sys, &[k], &scale), Ok(Some(t)) if t.passive),
+                )
+                .unwrap_or(diagonals[0]);
+            refused.set(Some(CompactRejection::DiagonalNotPassive(k)));
+            return Admission::Refused;
+        };
+        if changed.is_empty() {
+            return Admission::Accepted;
+        }
+        if matrix_check(&system).is_none() {
+            return Admission::Refused;
+        }
+        Admission::Repaired { system, diagonals: changed }
+    };
     let fitted = id.fitted();
     let balanced =
         reduce::compact(&fitted, data, &options, &accept).map_err(|_| CompactRejection::Failed)?;
@@ -204,6 +223,10 @@ fn compact(
         let mut out =
             reduce::compact_start(&fitted, data, &options, &accept, &c.compact.system).ok()?;
         out.method = CompactMethod::ColumnsBalanced;
+        // The rows repaired in the column realisation it starts from are changed here too.
+        out.repaired.extend_from_slice(&c.compact.repaired);
+        out.repaired.sort_unstable();
+        out.repaired.dedup();
         out.reduced.then_some(out)
     });
     let candidates = [

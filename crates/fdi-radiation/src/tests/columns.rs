@@ -149,7 +149,7 @@ fn the_columns_of_an_identification_share_their_poles() {
     let (data, id) = shared_pole_identification();
     let full = id.matrix.to_state_space().system.n_states;
     let options = CompactOptions::new(reduce::DEFAULT_TOLERANCE, None);
-    let out = columns::columns(&id.fitted(), &data, &options, &|_| true)
+    let out = columns::columns(&id.fitted(), &data, &options, &|_| reduce::Admission::Accepted)
         .unwrap()
         .expect("smaller than the block sum");
     let c = &out.compact;
@@ -166,13 +166,24 @@ fn the_columns_of_an_identification_share_their_poles() {
     let peak = data.damping(2, 2).iter().fold(0.0f64, |s, v| s.max(v.abs()));
     assert!(k0.iter().all(|v| v.abs() <= 1e-8 * peak), "{k0:?}");
     // Balanced truncation starts from it as from the block sum.
-    let again = reduce::compact_start(&id.fitted(), &data, &options, &|_| true, &c.system).unwrap();
+    let again = reduce::compact_start(
+        &id.fitted(),
+        &data,
+        &options,
+        &|_| reduce::Admission::Accepted,
+        &c.system,
+    )
+    .unwrap();
     assert!(again.states() <= c.states());
     for ch in &again.couplings {
         assert!(ch.after() >= ch.before() - reduce::DEFAULT_TOLERANCE, "{ch:?}");
     }
     // An accept that refuses everything gives nothing.
-    assert!(columns::columns(&id.fitted(), &data, &options, &|_| false).unwrap().is_none());
+    assert!(
+        columns::columns(&id.fitted(), &data, &options, &|_| reduce::Admission::Refused)
+            .unwrap()
+            .is_none()
+    );
 }
 
 /// Two couplings of one column with different poles: `(s² + 0.3 s + 0.6)(s² + 0.5 s + 3)` and
@@ -233,7 +244,9 @@ fn a_subsystem_keeps_the_states_its_dofs_drive_and_see_and_their_response() {
     let (data, id) = shared_pole_identification();
     let full = id.matrix.to_state_space().system;
     let options = CompactOptions::new(reduce::DEFAULT_TOLERANCE, None);
-    let cols = columns::columns(&id.fitted(), &data, &options, &|_| true).unwrap().unwrap();
+    let cols = columns::columns(&id.fitted(), &data, &options, &|_| reduce::Admission::Accepted)
+        .unwrap()
+        .unwrap();
     for (sys, name) in [(&full, "block sum"), (&cols.compact.system, "columns")] {
         let n = sys.n_inputs;
         for dofs in [vec![n - 1], vec![0, n - 1], (0..n).collect::<Vec<_>>()] {
