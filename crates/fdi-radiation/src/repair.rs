@@ -24,7 +24,7 @@ use num_complex::Complex64;
 use crate::mimo;
 use crate::nnls;
 use crate::reduce;
-use crate::statespace::StateSpace;
+use crate::statespace::{self, StateSpace};
 
 /// Cutting-plane rounds per diagonal.
 const ROUNDS: usize = 12;
@@ -32,6 +32,10 @@ const ROUNDS: usize = 12;
 /// The cuts ask for `Re K_kk(jz) ≥ MARGIN·|K_kk(jz)|` (above the test's own −1e-9 of the
 /// damping peak, so that a cut met is a band gone).
 const MARGIN: f64 = 1e-6;
+
+/// Systems larger than this (the states a diagonal's test sees are fewer) are not repaired:
+/// the exact test is not run above it either ([`mimo::MAX_EXACT_STATES`]).
+const MAX_STATES: usize = mimo::MAX_EXACT_STATES;
 
 /// Ridge of the cost, relative to its largest diagonal: the cost's directions that the data's
 /// frequencies do not see are still priced.
@@ -41,7 +45,8 @@ const RIDGE: f64 = 1e-10;
 /// not passive changed so that they are (see the module docs), and the diagonals changed;
 /// `scale` are the DOF scales of the tests ([`mimo::test_system`]) and `grid` the frequencies
 /// (rad/s) over which the change is measured. `None` when a diagonal cannot be made passive in
-/// [`ROUNDS`] rounds, its test fails or `A` is singular.
+/// [`ROUNDS`] rounds, its test fails, `A` is singular or the system has more than
+/// [`MAX_STATES`] states.
 pub(crate) fn diagonals(
     sys: &StateSpace,
     dofs: &[usize],
@@ -52,27 +57,24 @@ pub(crate) fn diagonals(
     let mut changed = Vec::new();
     let mut shared: Option<Shared> = None;
     for &k in dofs {
-        if passive(&out, k, scale)? {
-            continue;
+        let Some(first) = test(&out, k, scale)?.filter(|t| !t.passive) else { continue };
+        if sys.n_states > MAX_STATES {
+            return None;
         }
         if shared.is_none() {
             shared = Some(Shared::new(sys, grid)?);
         }
         let s = shared.as_ref()?;
-        repair_row(&mut out, k, scale, s)?;
+        repair_row(&mut out, k, scale, s, first)?;
         changed.push(k);
     }
     Some((out, changed))
 }
 
-/// Whether diagonal `k` of `sys` passes the exact test (`Some(true)` also when it means
-/// nothing); `None` when the test fails.
-fn passive(sys: &StateSpace, k: usize, scale: &[f64]) -> Option<bool> {
-    match mimo::test_system(sys, &[k], scale) {
-        Ok(Some(t)) => Some(t.passive),
-        Ok(None) => Some(true),
-        Err(_) => None,
-    }
+/// The exact test of diagonal `k` of `sys` (`Some(None)` when it means nothing); `None` when
+/// the test fails.
+fn test(sys: &StateSpace, k: usize, scale: &[f64]) -> Option<Option<mimo::MimoTest>> {
+    mimo::test_system(sys, &[k], scale).ok()
 }
 
 /// What every row's repair shares: the free coordinates of a row and the state responses.
@@ -82,6 +84,8 @@ struct Shared {
     q: usize,
     /// `(jωI − A)⁻¹ B` at each frequency of the grid, row-major `n × m`.
     responses: Vec<Vec<Complex64>>,
+    /// Whether `A` is in the real modal form (its 1 × 1 and 2 × 2 blocks solved one by one).
+    modal: bool,
 }
 
 impl Shared {
@@ -100,8 +104,9 @@ impl Shared {
         }
         let u = svd.U();
         let basis: Vec<f64> = (0..q).flat_map(|c| (0..n).map(move |t| u[(t, rank + c)])).collect();
-        let responses = grid.iter().map(|&w| reduce::state_response(sys, false, w)).collect();
-        Some(Shared { basis, q, responses })
+        let modal = statespace::diagonal_blocks(n, &sys.a).is_some();
+        let responses = grid.iter().map(|&w| reduce::state_response(sys, modal, w)).collect();
+        Some(Shared { basis, q, responses, modal })
     }
 
     /// `Nᵀ x` for the state response `x` (row-major `n × m`) of input `j`.
@@ -116,8 +121,15 @@ impl Shared {
     }
 }
 
-/// Makes diagonal `k` of `sys` passive by changing row `k` of `C` (module docs).
-fn repair_row(sys: &mut StateSpace, k: usize, scale: &[f64], s: &Shared) -> Option<()> {
+/// Makes diagonal `k` of `sys` passive by changing row `k` of `C` (module docs), from its
+/// test `first`.
+fn repair_row(
+    sys: &mut StateSpace,
+    k: usize,
+    scale: &[f64],
+    s: &Shared,
+    first: mimo::MimoTest,
+) -> Option<()> {
     let (n, m, q) = (sys.n_states, sys.n_inputs, s.q);
     let c0: Vec<f64> = sys.c[k * n..(k + 1) * n].to_vec();
     let entry = |x: &[Complex64], j: usize| -> Complex64 {
@@ -140,17 +152,13 @@ fn repair_row(sys: &mut StateSpace, k: usize, scale: &[f64], s: &Shared) -> Opti
     let r = cost_factor(&rows, q)?;
     let mut cuts: Vec<Vec<f64>> = Vec::new();
     let mut rhs: Vec<f64> = Vec::new();
+    let mut t = first;
     for _ in 0..ROUNDS {
-        let t = match mimo::test_system(sys, &[k], scale) {
-            Ok(Some(t)) => t,
-            Ok(None) => return Some(()),
-            Err(_) => return None,
-        };
         if t.passive {
             return Some(());
         }
         for z in cut_points(&t.bands) {
-            let x = reduce::state_response(sys, false, z);
+            let x = reduce::state_response(sys, s.modal, z);
             let g = s.project(&x, m, k);
             let now: Complex64 = (0..n).map(|t| x[t * m + k] * sys.c[k * n + t]).sum();
             cuts.push(g.iter().map(|v| v.re).collect());
@@ -167,8 +175,12 @@ fn repair_row(sys: &mut StateSpace, k: usize, scale: &[f64], s: &Shared) -> Opti
         if sys.c.iter().any(|v| !v.is_finite()) {
             return None;
         }
+        match test(sys, k, scale)? {
+            Some(next) => t = next,
+            None => return Some(()),
+        }
     }
-    passive(sys, k, scale)?.then_some(())
+    t.passive.then_some(())
 }
 
 /// The frequencies of a round's cuts: each band's worst, and two more inside it (so that a

@@ -324,7 +324,7 @@ impl StateSpace {
 /// The 1×1 and 2×2 diagonal blocks of `A` if it is block diagonal with rotation-form 2×2 blocks.
 // Exact comparisons: the structure is tested as written by `modal`, not as computed.
 #[allow(clippy::float_cmp)]
-fn diagonal_blocks(n: usize, a: &[f64]) -> Option<Vec<(usize, usize)>> {
+pub(crate) fn diagonal_blocks(n: usize, a: &[f64]) -> Option<Vec<(usize, usize)>> {
     let mut blocks = Vec::new();
     let mut i = 0;
     while i < n {
