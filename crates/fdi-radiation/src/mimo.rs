@@ -1197,19 +1197,7 @@ pub(crate) fn enforce_in(
             break;
         }
         rounds = round + 1;
-        let mut points: Vec<f64> = Vec::new();
-        for b in &violating {
-            points.push(b.omega_worst);
-            // Two more points inside the band, so a wide band is not pushed up at one frequency only.
-            if b.lo > 0.0 {
-                let hi = if b.hi.is_finite() { b.hi } else { 16.0 * b.lo.max(b.omega_worst) };
-                points.push(b.lo.powf(0.75) * hi.powf(0.25));
-                points.push(b.lo.powf(0.25) * hi.powf(0.75));
-            } else if b.hi.is_finite() {
-                points.push(0.5 * b.hi);
-                points.push(0.125 * b.hi);
-            }
-        }
+        let points = cut_points(violating.iter().copied());
         // Cuts `vᴴ S H(z) S v ≥ target + margin` with `v` an eigenvector of the current model at
         // each point: `H` is affine in `z`, so each cut is exact and stays valid in every later
         // round (a cutting-plane method for the convex set `H(z) ⪰ target`).
@@ -1305,6 +1293,24 @@ pub(crate) fn enforce_in(
         });
     }
     Ok(MimoEnforcement { target, rounds, constraints: n_constraints, success, changes })
+}
+
+/// The frequencies of a round of cuts about `bands`: each band's worst, and two more inside
+/// it, so that a wide band is not pushed up at one frequency only.
+pub(crate) fn cut_points<'a>(bands: impl IntoIterator<Item = &'a MimoBand>) -> Vec<f64> {
+    let mut points = Vec::new();
+    for b in bands {
+        points.push(b.omega_worst);
+        if b.lo > 0.0 {
+            let hi = if b.hi.is_finite() { b.hi } else { 16.0 * b.lo.max(b.omega_worst) };
+            points.push(b.lo.powf(0.75) * hi.powf(0.25));
+            points.push(b.lo.powf(0.25) * hi.powf(0.75));
+        } else if b.hi.is_finite() {
+            points.push(0.5 * b.hi);
+            points.push(0.125 * b.hi);
+        }
+    }
+    points
 }
 
 /// Whole-matrix passivity as a matrix fit ran it: the test, the data's level and what

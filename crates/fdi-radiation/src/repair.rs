@@ -157,7 +157,7 @@ fn repair_row(
         if t.passive {
             return Some(());
         }
-        for z in cut_points(&t.bands) {
+        for z in mimo::cut_points(&t.bands).into_iter().filter(|w| w.is_finite() && *w > 0.0) {
             let x = reduce::state_response(sys, s.modal, z);
             let g = s.project(&x, m, k);
             let now: Complex64 = (0..n).map(|t| x[t * m + k] * sys.c[k * n + t]).sum();
@@ -181,25 +181,6 @@ fn repair_row(
         }
     }
     t.passive.then_some(())
-}
-
-/// The frequencies of a round's cuts: each band's worst, and two more inside it (so that a
-/// wide band is not pushed up at one frequency only), as whole-matrix enforcement places them.
-fn cut_points(bands: &[mimo::MimoBand]) -> Vec<f64> {
-    let mut points = Vec::new();
-    for b in bands {
-        points.push(b.omega_worst);
-        if b.lo > 0.0 {
-            let hi = if b.hi.is_finite() { b.hi } else { 16.0 * b.lo.max(b.omega_worst) };
-            points.push(b.lo.powf(0.75) * hi.powf(0.25));
-            points.push(b.lo.powf(0.25) * hi.powf(0.75));
-        } else if b.hi.is_finite() {
-            points.push(0.5 * b.hi);
-            points.push(0.125 * b.hi);
-        }
-    }
-    points.retain(|w| w.is_finite() && *w > 0.0);
-    points
 }
 
 /// The upper-triangular `R` (row-major `q × q`) of the cost `‖M y‖²` (rows of `M` given), the
