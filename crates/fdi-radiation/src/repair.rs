@@ -37,8 +37,8 @@ const MARGIN: f64 = 1e-6;
 /// the exact test is not run above it either ([`mimo::MAX_EXACT_STATES`]).
 const MAX_STATES: usize = mimo::MAX_EXACT_STATES;
 
-/// Ridge of the cost, relative to its largest diagonal: the cost's directions that the data's
-/// frequencies do not see are still priced.
+/// Ridge of the cost, relative to the mean of its diagonal (`‖M‖²_F / q`): the directions of
+/// the row that the data's frequencies do not see are still priced.
 const RIDGE: f64 = 1e-10;
 
 /// `sys` with the rows of `C` of the diagonals `dofs` (zero-based, inputs = outputs) that are
