@@ -182,7 +182,7 @@ fn compact(
             }
         }
     };
-    let accept = |sys: &crate::StateSpace| -> Admission {
+    let admit = |sys: &crate::StateSpace| -> Admission {
         // The matrix first: a passive matrix has passive diagonals, so they need their own
         // test only when the block sum is not passive as a matrix.
         match matrix_check(sys) {
@@ -214,6 +214,24 @@ fn compact(
             return Admission::Refused;
         }
         Admission::Repaired { system, diagonals: changed }
+    };
+    // The search tries some orders more than once (its bisections, and the same truncation of
+    // the column realisation from two starts): each system's admission is kept, by a hash of
+    // its matrices, with the reason of a refusal.
+    let seen: std::cell::RefCell<Vec<(u64, Admission, Option<CompactRejection>)>> =
+        std::cell::RefCell::new(Vec::new());
+    let accept = |sys: &crate::StateSpace| -> Admission {
+        let key = system_hash(sys);
+        if let Some((_, admission, why)) = seen.borrow().iter().find(|e| e.0 == key) {
+            if why.is_some() {
+                refused.set(*why);
+            }
+            return admission.clone();
+        }
+        let admission = admit(sys);
+        let why = matches!(admission, Admission::Refused).then(|| refused.get()).flatten();
+        seen.borrow_mut().push((key, admission.clone(), why));
+        admission
     };
     let fitted = id.fitted();
     let balanced =
@@ -254,4 +272,15 @@ fn compact(
         None => None,
     };
     Ok(CompactModel { reduction, test, columns, candidates })
+}
+
+/// A hash of the dimensions and matrices of `sys` (bit patterns): equal systems hash alike.
+fn system_hash(sys: &crate::StateSpace) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    (sys.n_states, sys.n_inputs, sys.n_outputs).hash(&mut h);
+    for v in sys.a.iter().chain(&sys.b).chain(&sys.c).chain(&sys.d) {
+        v.to_bits().hash(&mut h);
+    }
+    h.finish()
 }
