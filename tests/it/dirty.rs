@@ -329,22 +329,23 @@ fn min_hermitian(k: &[num_complex::Complex64], n: usize, dofs: &[usize], scale: 
     h.self_adjoint_eigenvalues(faer::Side::Lower).expect("eigenvalues")[0]
 }
 
+/// The fixtures named, then those of `../shared/data` named that exist.
+fn fixtures_and_shared(fixtures: &[&str], shared: &[&str]) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
+    let mut files: Vec<PathBuf> = fixtures.iter().map(|f| fixture(f)).collect();
+    files.extend(shared.iter().map(|f| dir.join(f)).filter(|p| p.exists()));
+    files
+}
+
 /// The exact test of the compact realisations (`--compact`) against a dense scan of their own
 /// `K(jω)`, as above. A compact realisation's `B` can be 1e-3 where its `C` is 1e3: the
 /// Hamiltonian's eigenvalues were then scattered, and realisations with negative bands were
 /// accepted as passive.
 #[test]
 fn the_compact_bands_agree_with_a_dense_scan() {
-    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
-    let mut files: Vec<PathBuf> =
-        ["nolid_cylinder.nc", "lid_cylinder.nc", "axisymmetric_float.nc", "coarse_gap.nc"]
-            .map(fixture)
-            .to_vec();
-    files.extend(
-        ["wamit-fpso/fpso.1", "capytaine-sphere/sphere_hydrodynamics.nc"]
-            .map(|f| shared.join(f))
-            .into_iter()
-            .filter(|p| p.exists()),
+    let files = fixtures_and_shared(
+        &["nolid_cylinder.nc", "lid_cylinder.nc", "axisymmetric_float.nc", "coarse_gap.nc"],
+        &["wamit-fpso/fpso.1", "capytaine-sphere/sphere_hydrodynamics.nc"],
     );
     let mut tested = 0;
     for path in &files {
@@ -381,14 +382,9 @@ fn the_compact_bands_agree_with_a_dense_scan() {
 /// states.
 #[test]
 fn the_compact_diagonals_are_passive_between_and_beyond_the_samples() {
-    let shared = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/data");
-    let mut files: Vec<PathBuf> =
-        ["coarse_gap.nc", "lid_cylinder.nc", "two_body_wec.nc"].map(fixture).to_vec();
-    files.extend(
-        ["wamit-fpso/fpso.1", "nemoh-ellipsoid/RadiationCoefficients.tec"]
-            .map(|f| shared.join(f))
-            .into_iter()
-            .filter(|p| p.exists()),
+    let files = fixtures_and_shared(
+        &["coarse_gap.nc", "lid_cylinder.nc", "two_body_wec.nc"],
+        &["wamit-fpso/fpso.1", "nemoh-ellipsoid/RadiationCoefficients.tec"],
     );
     let mut repaired = 0;
     for path in &files {

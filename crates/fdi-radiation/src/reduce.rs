@@ -356,7 +356,7 @@ pub fn static_gain(ss: &StateSpace) -> Option<Vec<f64>> {
 }
 
 /// `X = −A⁻¹ B`, the steady states under unit inputs.
-pub(crate) fn static_states(ss: &StateSpace) -> Option<Mat<f64>> {
+fn static_states(ss: &StateSpace) -> Option<Mat<f64>> {
     let (n, m) = (ss.n_states, ss.n_inputs);
     let a = Mat::<f64>::from_fn(n, n, |i, j| -ss.a[i * n + j]);
     let b = Mat::<f64>::from_fn(n, m, |i, j| ss.b[i * m + j]);
@@ -874,6 +874,27 @@ fn bisect<T>(
     Some(best)
 }
 
+/// The free coordinates of a row of `C` that keep `K(0) = 0`: an orthonormal basis of the
+/// complement of `range(A⁻¹B)`, column-major `n × q`, and `q`; `None` when `A` is singular or
+/// no freedom is left.
+pub(crate) fn free_basis(sys: &StateSpace) -> Option<(Vec<f64>, usize)> {
+    let (n, m) = (sys.n_states, sys.n_inputs);
+    let x0 = static_states(sys)?;
+    let svd = x0.svd().ok()?;
+    let sv = svd.S().column_vector();
+    let top = if sv.nrows() > 0 { sv[0] } else { 0.0 };
+    let rank =
+        (0..sv.nrows()).take_while(|&j| sv[j] > top * f64::EPSILON * (n.max(m) as f64)).count();
+    let q = n - rank;
+    if q == 0 {
+        return None;
+    }
+    let u = svd.U();
+    // Column-major copy (faer indexing is slow unoptimised).
+    let basis: Vec<f64> = (0..q).flat_map(|c| (0..n).map(move |t| u[(t, rank + c)])).collect();
+    Some((basis, q))
+}
+
 /// Re-estimation of `C` for the poles and `B` of a system ([`Refitter::fit`]): row `i`
 /// minimises `Σₖ (1 − R²_A,ik) + (1 − R²_B,ik)` over the identified couplings of that row (both
 /// are linear in the row), plus the mean squared scaled magnitude `|sᵢ sₖ K_ik|²` of the
@@ -894,20 +915,7 @@ impl<'a> Refitter<'a> {
     /// regressors; `None` when `A` is singular or no freedom is left.
     fn new(sys: &'a StateSpace, modal: bool, grid: &[f64]) -> Option<Refitter<'a>> {
         let (n, m) = (sys.n_states, sys.n_inputs);
-        let x0 = static_states(sys)?;
-        let svd = x0.svd().ok()?;
-        let sv = svd.S().column_vector();
-        let top = if sv.nrows() > 0 { sv[0] } else { 0.0 };
-        let rank =
-            (0..sv.nrows()).take_while(|&j| sv[j] > top * f64::EPSILON * (n.max(m) as f64)).count();
-        let q = n - rank;
-        if q == 0 {
-            return None;
-        }
-        let u_full = svd.U();
-        // Column-major copy of the basis of the free coordinates (faer indexing is slow unoptimised).
-        let basis: Vec<f64> =
-            (0..q).flat_map(|c| (0..n).map(move |t| u_full[(t, rank + c)])).collect();
+        let (basis, q) = free_basis(sys)?;
         let xs: Vec<Vec<Complex64>> = grid.iter().map(|&w| state_response(sys, modal, w)).collect();
         // φ N for state response column k at grid point f: the regressor in the free coordinates,
         // computed once for every row.

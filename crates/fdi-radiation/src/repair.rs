@@ -44,31 +44,31 @@ const RIDGE: f64 = 1e-10;
 /// `sys` with the rows of `C` of the diagonals `dofs` (zero-based, inputs = outputs) that are
 /// not passive changed so that they are (see the module docs), and the diagonals changed;
 /// `scale` are the DOF scales of the tests ([`mimo::test_system`]) and `grid` the frequencies
-/// (rad/s) over which the change is measured. `None` when a diagonal cannot be made passive in
-/// [`ROUNDS`] rounds, its test fails, `A` is singular or the system has more than
-/// [`MAX_STATES`] states.
+/// (rad/s) over which the change is measured. `Err(k)` names the diagonal `k` that could not
+/// be made passive: in [`ROUNDS`] rounds, or at all (its test fails, `A` is singular or the
+/// system has more than [`MAX_STATES`] states).
 pub(crate) fn diagonals(
     sys: &StateSpace,
     dofs: &[usize],
     scale: &[f64],
     grid: &[f64],
-) -> Option<(StateSpace, Vec<usize>)> {
+) -> Result<(StateSpace, Vec<usize>), usize> {
     let mut out = sys.clone();
     let mut changed = Vec::new();
     let mut shared: Option<Shared> = None;
     for &k in dofs {
-        let Some(first) = test(&out, k, scale)?.filter(|t| !t.passive) else { continue };
+        let Some(first) = test(&out, k, scale).ok_or(k)?.filter(|t| !t.passive) else { continue };
         if sys.n_states > MAX_STATES {
-            return None;
+            return Err(k);
         }
         if shared.is_none() {
-            shared = Some(Shared::new(sys, grid)?);
+            shared = Shared::new(sys, grid);
         }
-        let s = shared.as_ref()?;
-        repair_row(&mut out, k, scale, s, first)?;
+        let s = shared.as_ref().ok_or(k)?;
+        repair_row(&mut out, k, scale, s, first).ok_or(k)?;
         changed.push(k);
     }
-    Some((out, changed))
+    Ok((out, changed))
 }
 
 /// The exact test of diagonal `k` of `sys` (`Some(None)` when it means nothing); `None` when
@@ -91,19 +91,7 @@ struct Shared {
 impl Shared {
     fn new(sys: &StateSpace, grid: &[f64]) -> Option<Shared> {
         let n = sys.n_states;
-        let x0 = reduce::static_states(sys)?;
-        let svd = x0.svd().ok()?;
-        let sv = svd.S().column_vector();
-        let top = if sv.nrows() > 0 { sv[0] } else { 0.0 };
-        let rank = (0..sv.nrows())
-            .take_while(|&j| sv[j] > top * f64::EPSILON * (n.max(sys.n_inputs) as f64))
-            .count();
-        let q = n - rank;
-        if q == 0 {
-            return None;
-        }
-        let u = svd.U();
-        let basis: Vec<f64> = (0..q).flat_map(|c| (0..n).map(move |t| u[(t, rank + c)])).collect();
+        let (basis, q) = reduce::free_basis(sys)?;
         let modal = statespace::diagonal_blocks(n, &sys.a).is_some();
         let responses = grid.iter().map(|&w| reduce::state_response(sys, modal, w)).collect();
         Some(Shared { basis, q, responses, modal })

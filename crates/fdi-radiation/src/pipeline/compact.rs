@@ -195,17 +195,12 @@ fn compact(
         }
         // The diagonals that are not passive are repaired (`crate::repair`); the repaired system
         // is tested as a matrix again.
-        let Some((system, changed)) = repair::diagonals(sys, &diagonals, &scale, data.omega())
-        else {
-            let k = diagonals
-                .iter()
-                .copied()
-                .find(
-                    |&k| !matches!(mimo::test_system(sys, &[k], &scale), Ok(Some(t)) if t.passive),
-                )
-                .unwrap_or(diagonals[0]);
-            refused.set(Some(CompactRejection::DiagonalNotPassive(k)));
-            return Admission::Refused;
+        let (system, changed) = match repair::diagonals(sys, &diagonals, &scale, data.omega()) {
+            Ok(repaired) => repaired,
+            Err(k) => {
+                refused.set(Some(CompactRejection::DiagonalNotPassive(k)));
+                return Admission::Refused;
+            }
         };
         if changed.is_empty() {
             return Admission::Accepted;
