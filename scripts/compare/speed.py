@@ -19,7 +19,8 @@ What is measured: the wall time (time.perf_counter around the subprocess) and th
   expected on the FPSO and accepted.
 
 Runs alternate between the tools in one invocation. Prints a Markdown table (best and median
-wall, median CPU, Octave/fdi ratios), the orders each tool chose per coupling beside the
+wall, median CPU, Octave/fdi ratios, and for `fdi fit` the identification time it reports
+with the median over runs of whole process / identification), the orders each tool chose per coupling beside the
 baseline's `ord &` column, and the machine. Without octave-cli or the MSS directory it says
 so and times fdi only (exit 0).
 
@@ -29,6 +30,7 @@ usage: speed.py --fdi target/release/fdi --data ../shared/data --mss $MSS_DIR
 import argparse
 import json
 import os
+import re
 import resource
 import shutil
 import statistics
@@ -202,16 +204,26 @@ def schedule(cmds, octave_runs, fdi_runs):
 
 def measure(cmds, order, tmp):
     """name -> {'wall': [...], 'cpu': [...], 'last': completed process}."""
-    res = {name: {"wall": [], "cpu": [], "last": None} for name in cmds}
+    res = {name: {"wall": [], "cpu": [], "ident": [], "last": None} for name in cmds}
     for name in order:
         argv, ok = cmds[name]
         wall, cpu, run = timed(argv, ok, tmp)
         res[name]["wall"].append(wall)
         res[name]["cpu"].append(cpu)
         res[name]["last"] = run
+        ident = identification_seconds(run.stdout)
+        if ident is not None:
+            res[name]["ident"].append(ident)
         print(f"  {name}: {wall:.3f} s wall, {cpu:.3f} s CPU (exit {run.returncode})",
               file=sys.stderr, flush=True)
     return res
+
+
+def identification_seconds(stdout):
+    """The identification's own time from `fdi fit`'s table ("18 couplings identified in
+    11.0 ms"), in seconds; None for other output."""
+    m = re.search(r"identified in ([0-9.]+) ms", stdout or "")
+    return float(m.group(1)) / 1e3 if m else None
 
 
 def show_command(name, argv):
@@ -226,7 +238,8 @@ def timing_table(cmds, res):
     oct_name = next((n for n in cmds if n.startswith("octave")), None)
     ow = res[oct_name]["wall"] if oct_name else None
     lines = ["| tool | command | runs | best wall s | median wall s | median CPU s | "
-             "Octave/fdi best | Octave/fdi median |", "|---|---|---|---|---|---|---|---|"]
+             "Octave/fdi best | Octave/fdi median | identification s | whole/identification |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for name, (argv, _) in cmds.items():
         w, c = res[name]["wall"], res[name]["cpu"]
         ratio_b = ratio_m = "-"
@@ -234,9 +247,15 @@ def timing_table(cmds, res):
             ratio_b = f"{min(ow) / min(w):.0f}x"
             ratio_m = f"{statistics.median(ow) / statistics.median(w):.0f}x"
         tool = "Octave + MSS" if name.startswith("octave") else "fdi"
+        # Per run: the whole process over the identification it reported, then the median.
+        ident = res[name]["ident"]
+        id_s = per = "-"
+        if ident and len(ident) == len(w):
+            id_s = f"{statistics.median(ident):.4f}"
+            per = f"{statistics.median(a / b for a, b in zip(w, ident)):.2f}"
         lines.append(f"| {tool} | `{show_command(name, argv)}` | {len(w)} | {min(w):.3f} | "
                      f"{statistics.median(w):.3f} | {statistics.median(c):.3f} | "
-                     f"{ratio_b} | {ratio_m} |")
+                     f"{ratio_b} | {ratio_m} | {id_s} | {per} |")
     return "\n".join(lines)
 
 

@@ -746,6 +746,7 @@ fn run(
         enforcement,
         omega_range: (omega[0], omega[omega.len() - 1]),
         n_freqs: data.n_freqs(),
+        realised: crate::model::Realised::default(),
     })
 }
 

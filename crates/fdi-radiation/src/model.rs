@@ -47,6 +47,27 @@ pub struct RadiationModel {
     pub omega_range: (f64, f64),
     /// Number of frequencies used.
     pub n_freqs: usize,
+    /// The realisation of [`kernel`](Self::kernel), made once ([`Self::to_state_space`]).
+    pub(crate) realised: Realised,
+}
+
+/// A model's realisation, kept with the kernel and poles it realises: the whole-matrix test,
+/// the verdict and the assembly each need it, and a model whose kernel or poles were changed
+/// since (enforcement rewrites numerators in place) is realised again. It is not part of the
+/// model's value: two models compare equal whatever their caches hold.
+#[derive(Clone, Default)]
+pub(crate) struct Realised(std::sync::OnceLock<(RationalFunction, Vec<Complex64>, StateSpace)>);
+
+impl PartialEq for Realised {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Realised {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.get().is_some() { "Realised(kept)" } else { "Realised(none)" })
+    }
 }
 
 /// What the admissibility rule ([`crate::admissible`]) did to a model, and where its poles stand.
@@ -243,6 +264,7 @@ impl RadiationModel {
     pub fn negated(&self) -> RadiationModel {
         let mut m = self.clone();
         m.kernel.num = m.kernel.num.scale(-1.0);
+        m.realised = Realised::default();
         m.a_inf = -m.a_inf;
         for e in &mut m.order_scan {
             e.a_inf = -e.a_inf;
@@ -274,7 +296,79 @@ impl RadiationModel {
     }
 
     /// A well-conditioned real state-space realisation of the kernel (see [`StateSpace`]).
+    ///
+    /// The first call realises the kernel and keeps the result; later calls copy it, as long as
+    /// the kernel and poles are those it was made from.
     pub fn to_state_space(&self) -> StateSpace {
-        statespace::realize(&self.kernel, &self.poles)
+        let kept = self.realised.0.get_or_init(|| {
+            let ss = statespace::realize(&self.kernel, &self.poles);
+            (self.kernel.clone(), self.poles.clone(), ss)
+        });
+        let bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        let same = bits(kept.0.num.coeffs(), self.kernel.num.coeffs())
+            && bits(kept.0.den.coeffs(), self.kernel.den.coeffs())
+            && kept.1.len() == self.poles.len()
+            && kept.1.iter().zip(&self.poles).all(|(x, y)| bits(&[x.re, x.im], &[y.re, y.im]));
+        if same { kept.2.clone() } else { statespace::realize(&self.kernel, &self.poles) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{RadiationData, RadiationOptions, identify};
+
+    /// A model of `K(s) = 2s / (s² + 0.8 s + 1)`, A∞ = 5.
+    fn model() -> RadiationModel {
+        let k = RationalFunction::new(
+            Polynomial::new(vec![0.0, 2.0]),
+            Polynomial::new(vec![1.0, 0.8, 1.0]),
+        );
+        let omega: Vec<f64> = (1..=60).map(|l| 0.05 * l as f64).collect();
+        let (a, b): (Vec<f64>, Vec<f64>) = omega
+            .iter()
+            .map(|&w| {
+                let v = k.eval_jw(w);
+                (5.0 + v.im / w, v.re)
+            })
+            .unzip();
+        let data = RadiationData::new(omega, a, b).unwrap();
+        identify(&data, 5.0, &RadiationOptions::default()).unwrap()
+    }
+
+    /// The largest `|H(jω) − K(jω)|` of a realisation against a kernel, relative to `max |K|`.
+    fn mismatch(ss: &StateSpace, kernel: &RationalFunction) -> f64 {
+        let grid: Vec<f64> = (0..200).map(|l| 1e-2 * 1.05f64.powi(l)).collect();
+        let peak = grid.iter().map(|&w| kernel.eval_jw(w).norm()).fold(0.0, f64::max);
+        grid.iter().map(|&w| (ss.eval_jw(w)[0] - kernel.eval_jw(w)).norm()).fold(0.0, f64::max)
+            / peak
+    }
+
+    #[test]
+    fn a_realisation_kept_is_the_realisation_of_the_kernel_as_it_is_now() {
+        let mut m = model();
+        let first = m.to_state_space();
+        assert!(mismatch(&first, &m.kernel) < 1e-10);
+        // The copy kept is the realisation itself.
+        assert_eq!(m.to_state_space(), first);
+        // A numerator changed in place (as whole-matrix enforcement changes them) is realised
+        // again, not answered from the copy.
+        m.kernel.num = m.kernel.num.scale(0.5);
+        let second = m.to_state_space();
+        assert!(mismatch(&second, &m.kernel) < 1e-10);
+        assert!(mismatch(&first, &m.kernel) > 0.4);
+        // So is a negated model, which starts without a copy.
+        let negated = m.negated();
+        assert!(mismatch(&negated.to_state_space(), &negated.kernel) < 1e-10);
+    }
+
+    #[test]
+    fn the_kept_realisation_is_not_part_of_the_models_value() {
+        let fresh = model();
+        let realised = fresh.clone();
+        let _ = realised.to_state_space();
+        assert_eq!(fresh, realised);
     }
 }
