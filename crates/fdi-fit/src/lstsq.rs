@@ -403,7 +403,17 @@ fn householder_qr<S: pulp::Simd>(
         }
         let beta = 2.0 / vnorm2;
         let len = rows - j;
-        for c in 0..cols - j - 1 {
+        // The columns to the right two at a time: `v` is read once for both, and each column
+        // sees the same operations in the same order as alone (the same bits).
+        let right = cols - j - 1;
+        for c in (0..right / 2).map(|p| 2 * p) {
+            let (first, second) = tail[c * rows..(c + 2) * rows].split_at_mut(rows);
+            let (x, y) = (&mut first[j..j + len], &mut second[j..j + len]);
+            let (dx, dy) = dot2(simd, v, x, y);
+            axpy2(simd, (-(beta * dx), x), (-(beta * dy), y), v);
+        }
+        if right % 2 == 1 {
+            let c = right - 1;
             let col = &mut tail[c * rows + j..c * rows + j + len];
             let s = beta * dot(simd, v, col);
             axpy(simd, -s, v, col);
@@ -435,6 +445,54 @@ fn dot<S: pulp::Simd>(simd: S, a: &[f64], b: &[f64]) -> f64 {
     let total = simd.add_f64s(simd.add_f64s(acc[0], acc[1]), simd.add_f64s(acc[2], acc[3]));
     let tail: f64 = ta.iter().zip(tb).map(|(x, y)| x * y).sum();
     simd.reduce_sum_f64s(total) + tail
+}
+
+/// `(v · x, v · y)`, each summed exactly as [`dot`] sums it: one pass over `v`.
+#[inline(always)]
+fn dot2<S: pulp::Simd>(simd: S, v: &[f64], x: &[f64], y: &[f64]) -> (f64, f64) {
+    let (hv, tv) = S::as_simd_f64s(v);
+    let (hx, tx) = S::as_simd_f64s(x);
+    let (hy, ty) = S::as_simd_f64s(y);
+    let zero = simd.splat_f64s(0.0);
+    let (mut ax, mut ay) = ([zero; 4], [zero; 4]);
+    let (cv, cx, cy) = (hv.chunks_exact(4), hx.chunks_exact(4), hy.chunks_exact(4));
+    let (rv, rx, ry) = (cv.remainder(), cx.remainder(), cy.remainder());
+    for ((a, b), c) in cv.zip(cx).zip(cy) {
+        for k in 0..4 {
+            ax[k] = simd.mul_add_e_f64s(a[k], b[k], ax[k]);
+            ay[k] = simd.mul_add_e_f64s(a[k], c[k], ay[k]);
+        }
+    }
+    for (k, ((a, b), c)) in rv.iter().zip(rx).zip(ry).enumerate() {
+        ax[k] = simd.mul_add_e_f64s(*a, *b, ax[k]);
+        ay[k] = simd.mul_add_e_f64s(*a, *c, ay[k]);
+    }
+    let sum = |acc: [S::f64s; 4]| {
+        simd.reduce_sum_f64s(
+            simd.add_f64s(simd.add_f64s(acc[0], acc[1]), simd.add_f64s(acc[2], acc[3])),
+        )
+    };
+    let tail_x: f64 = tv.iter().zip(tx).map(|(a, b)| a * b).sum();
+    let tail_y: f64 = tv.iter().zip(ty).map(|(a, c)| a * c).sum();
+    (sum(ax) + tail_x, sum(ay) + tail_y)
+}
+
+/// `x += α v` and `y += β v` (given as `(α, x)`, `(β, y)`), each exactly as [`axpy`] does it:
+/// one pass over `v`.
+#[inline(always)]
+fn axpy2<S: pulp::Simd>(simd: S, (a, x): (f64, &mut [f64]), (b, y): (f64, &mut [f64]), v: &[f64]) {
+    let (hv, tv) = S::as_simd_f64s(v);
+    let (hx, tx) = S::as_mut_simd_f64s(x);
+    let (hy, ty) = S::as_mut_simd_f64s(y);
+    let (va, vb) = (simd.splat_f64s(a), simd.splat_f64s(b));
+    for ((xv, yv), w) in hx.iter_mut().zip(hy.iter_mut()).zip(hv) {
+        *xv = simd.mul_add_e_f64s(va, *w, *xv);
+        *yv = simd.mul_add_e_f64s(vb, *w, *yv);
+    }
+    for ((xk, yk), w) in tx.iter_mut().zip(ty.iter_mut()).zip(tv) {
+        *xk += a * w;
+        *yk += b * w;
+    }
 }
 
 /// `y += alpha x` in SIMD registers.
@@ -556,5 +614,44 @@ mod tests {
         let s = solve(a, &b).unwrap();
         assert_eq!(s.rank, 1);
         assert!((s.x[0] - 1.0).abs() < 1e-12 && (s.x[1] - 1.0).abs() < 1e-12, "{:?}", s.x);
+    }
+
+    /// The paired kernels against the single ones, under the instruction set the processor
+    /// runs (AVX2 on most x86-64): the same bits, for lengths that exercise every remainder.
+    struct Pairs;
+
+    impl pulp::WithSimd for Pairs {
+        type Output = Vec<(usize, bool)>;
+
+        fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
+            let value = |k: usize, seed: f64| {
+                ((k as f64 + 1.0) * seed).sin() * 10f64.powi(k as i32 % 7 - 3)
+            };
+            (0..70)
+                .map(|len| {
+                    let v: Vec<f64> = (0..len).map(|k| value(k, 0.731)).collect();
+                    let x: Vec<f64> = (0..len).map(|k| value(k, 1.913)).collect();
+                    let y: Vec<f64> = (0..len).map(|k| value(k, 2.377)).collect();
+                    let (dx, dy) = super::dot2(simd, &v, &x, &y);
+                    let same_dots = dx.to_bits() == super::dot(simd, &v, &x).to_bits()
+                        && dy.to_bits() == super::dot(simd, &v, &y).to_bits();
+                    let (mut x1, mut y1, mut x2, mut y2) = (x.clone(), y.clone(), x.clone(), y);
+                    super::axpy(simd, -dx, &v, &mut x1);
+                    super::axpy(simd, 0.37 * dy, &v, &mut y1);
+                    super::axpy2(simd, (-dx, &mut x2), (0.37 * dy, &mut y2), &v);
+                    let bits = |a: &[f64], b: &[f64]| {
+                        a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits())
+                    };
+                    (len, same_dots && bits(&x1, &x2) && bits(&y1, &y2))
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn two_columns_at_a_time_give_the_bits_of_one_at_a_time() {
+        let failed: Vec<usize> =
+            pulp::Arch::new().dispatch(Pairs).into_iter().filter(|r| !r.1).map(|r| r.0).collect();
+        assert!(failed.is_empty(), "lengths {failed:?}");
     }
 }
