@@ -10,8 +10,13 @@
 //!
 //! The change `ΔC_k = N y` keeps `K_k·(0) = 0` (`N` spans the complement of `range(A⁻¹B)`).
 //! Its cost is the change of every entry of row `k` over the frequencies of the data, each
-//! entry relative to its own size: `Σ_j Σ_f |ΔK_kj(jω_f)|² / Σ_f |K_kj(jω_f)|²`, a quadratic
-//! `‖R y‖²`. Each round tests the diagonal exactly ([`mimo::test_system`]) and adds, at the
+//! entry relative to its own size: `Σ_j Σ_f |ΔK_kj(jω_f)|² / max(S_j, 1e-6 maxⱼ S_j)` with
+//! `S_j = Σ_f |K_kj(jω_f)|²`, a quadratic `‖R y‖²`. The floor ([`SIZE_FLOOR`]) prices an entry
+//! a thousandth of the row's largest (in magnitude) or smaller as if it were that large.
+//! Priced against its own size, a nearly-zero entry made the directions that move it so dear
+//! that the least-distance problem of the first cuts failed, and diagonals with a plain
+//! negative band were refused (9-9 of a two-body truncation, band up to 0.18 rad/s); the R²
+//! rule checked after the repair still guards every identified coupling. Each round tests the diagonal exactly ([`mimo::test_system`]) and adds, at the
 //! worst frequency `z` of every negative band and two more inside it, the cut
 //! `Re K_kk(jz) + Re(ΔC_k g(z)) ≥ MARGIN·|K_kk(jz)|`, `g(z) = (jzI − A)⁻¹ B_k`: linear in `y`,
 //! so every cut stays valid in later rounds (a cutting-plane method). The least-distance
@@ -36,6 +41,10 @@ const MARGIN: f64 = 1e-6;
 /// Systems larger than this (the states a diagonal's test sees are fewer) are not repaired:
 /// the exact test is not run above it either ([`mimo::MAX_EXACT_STATES`]).
 const MAX_STATES: usize = mimo::MAX_EXACT_STATES;
+
+/// An entry of the row smaller than this fraction of the largest (in squared size over the
+/// grid) is priced as if it were that large.
+const SIZE_FLOOR: f64 = 1e-6;
 
 /// Ridge of the cost, relative to the mean of its diagonal (`‖M‖²_F / q`): the directions of
 /// the row that the data's frequencies do not see are still priced.
@@ -125,12 +134,14 @@ fn repair_row(
     };
     // The cost: every entry of row k over the grid, relative to its size there.
     let mut rows: Vec<Vec<f64>> = Vec::new();
-    for j in 0..m {
-        let size: f64 = s.responses.iter().map(|x| entry(x, j).norm_sqr()).sum();
+    let sizes: Vec<f64> =
+        (0..m).map(|j| s.responses.iter().map(|x| entry(x, j).norm_sqr()).sum()).collect();
+    let largest = sizes.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max);
+    for (j, &size) in sizes.iter().enumerate() {
         if !(size > 0.0 && size.is_finite()) {
             continue;
         }
-        let w = 1.0 / size.sqrt();
+        let w = 1.0 / size.max(SIZE_FLOOR * largest).sqrt();
         for x in &s.responses {
             let g = s.project(x, m, j);
             rows.push(g.iter().map(|z| w * z.re).collect());
