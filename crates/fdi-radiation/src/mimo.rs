@@ -90,6 +90,10 @@ const WORST_TOLERANCE: f64 = 1e-7;
 /// Frequencies per task of a scan on the worker threads (one evaluation is a few µs).
 const SCAN_CHUNK: usize = 8;
 
+/// Points of the scan below the typical frequency's six decades, from 1e-9 to 1e-3 of it
+/// (six per decade).
+const LOW_SCAN_POINTS: usize = 37;
+
 /// Margin of the enforced constraints above the target, relative to the size of `S H S` at
 /// the constraint's frequency.
 const MARGIN: f64 = 1e-6;
@@ -434,13 +438,19 @@ impl Group<'_> {
     }
 
     /// The crossings of `−NEGATIVE`, ascending: every sign change of [`Self::scan_negative`]
-    /// on `scan_points` over six decades about the typical frequency, and in a window of
+    /// on `scan_points` over six decades about the typical frequency and on
+    /// [`LOW_SCAN_POINTS`] over the six decades below them, and in a window of
     /// [`WINDOW_POINTS`] within a factor `1 ± WINDOW` of each of `candidates`, bisected
     /// `bisections` times; with the candidates whose window shows no sign change.
     fn search(&self, scan_points: usize, candidates: &[f64], bisections: usize) -> Vec<f64> {
         let typical = self.typical_frequency();
-        let mut windows: Vec<Vec<f64>> =
-            vec![fdi_fit::log_grid(typical * 1e-3, typical * 1e3, scan_points)];
+        // Six decades about the typical frequency, and six more below them: a band that
+        // reaches ω → 0 and ends there is found on the second, which the Hamiltonian's
+        // eigenvalues that close to the origin do not find reliably.
+        let mut windows: Vec<Vec<f64>> = vec![
+            fdi_fit::log_grid(typical * 1e-9, typical * 1e-3, LOW_SCAN_POINTS),
+            fdi_fit::log_grid(typical * 1e-3, typical * 1e3, scan_points),
+        ];
         windows.extend(
             candidates
                 .iter()
@@ -460,8 +470,8 @@ impl Group<'_> {
                     brackets.push((w[q - 1], w[q], v[q - 1]));
                 }
             }
-            if j > 0 && brackets.len() == before {
-                kept.push(candidates[j - 1]);
+            if j > 1 && brackets.len() == before {
+                kept.push(candidates[j - 2]);
             }
         }
         let mut out =

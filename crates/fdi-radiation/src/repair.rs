@@ -270,7 +270,9 @@ mod tests {
         let scale = [1.25];
         let before = mimo::test_system(&sys, &[0], &scale).unwrap().unwrap();
         assert!(!before.passive, "the example must dip: {before:?}");
-        assert!(before.bands[0].lo <= 0.0);
+        // The dip is at the low end: from where `Re K ≈ ω² [C A⁻³ B]` falls below the test's
+        // −1e-9 of the peak.
+        assert!(before.bands[0].lo < 1e-3, "{before:?}");
         let grid = fdi_fit::log_grid(0.01, 10.0, 60);
         let (fixed, changed) = diagonals(&sys, &[0], &scale, &grid).expect("repaired");
         assert_eq!(changed, vec![0]);
