@@ -451,6 +451,8 @@ impl Group<'_> {
             fdi_fit::log_grid(typical * 1e-9, typical * 1e-3, LOW_SCAN_POINTS),
             fdi_fit::log_grid(typical * 1e-3, typical * 1e3, scan_points),
         ];
+        // The scans come first, then one window per candidate.
+        let scans = windows.len();
         windows.extend(
             candidates
                 .iter()
@@ -470,8 +472,8 @@ impl Group<'_> {
                     brackets.push((w[q - 1], w[q], v[q - 1]));
                 }
             }
-            if j > 1 && brackets.len() == before {
-                kept.push(candidates[j - 2]);
+            if j >= scans && brackets.len() == before {
+                kept.push(candidates[j - scans]);
             }
         }
         let mut out =

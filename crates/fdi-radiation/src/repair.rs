@@ -16,8 +16,10 @@
 //! Priced against its own size, a nearly-zero entry made the directions that move it so dear
 //! that the least-distance problem of the first cuts failed, and diagonals with a plain
 //! negative band were refused (9-9 of a two-body truncation, band up to 0.18 rad/s); the R²
-//! rule checked after the repair still guards every identified coupling. Each round tests the diagonal exactly ([`mimo::test_system`]) and adds, at the
-//! worst frequency `z` of every negative band and two more inside it, the cut
+//! rule checked after the repair still guards every identified coupling.
+//!
+//! Each round tests the diagonal exactly ([`mimo::test_system`]) and adds, at the worst
+//! frequency `z` of every negative band and two more inside it, the cut
 //! `Re K_kk(jz) + Re(ΔC_k g(z)) ≥ MARGIN·|K_kk(jz)|`, `g(z) = (jzI − A)⁻¹ B_k`: linear in `y`,
 //! so every cut stays valid in later rounds (a cutting-plane method). The least-distance
 //! problem `min ‖u‖, u = R y`, subject to the cuts is solved by NNLS ([`crate::nnls`]).
