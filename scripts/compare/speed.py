@@ -16,16 +16,18 @@ What is measured: the wall time (time.perf_counter around the subprocess) and th
 * fdi: `fdi fit FPSO.1 --order-rule either -o model.json` (the same job: the toolbox's
   "either R2" rule), `fdi fit FPSO.1 -o model.json` (the defaults) and
   `fdi convert FPSO.1 -o db.json`. Exit code 3 from fit (a coupling's verdict is `fail`) is
-  expected on the FPSO and accepted.
+  expected on the FPSO and accepted. `--fdi` repeated times several binaries side by side (the
+  build of `cargo build --release` and that of `cargo build-static`, say), each row named by
+  its linkage and its place on the command line; the orders shown are the first binary's.
 
 Runs alternate between the tools in one invocation. Prints a Markdown table (best and median
 wall, median CPU, Octave/fdi ratios, and for `fdi fit` the identification time it reports
-with the median over runs of whole process / identification), the orders each tool chose per coupling beside the
-baseline's `ord &` column, and the machine. Without octave-cli or the MSS directory it says
-so and times fdi only (exit 0).
+with the median over runs of whole process / identification), the orders each tool chose
+per coupling beside the baseline's `ord &` column, and the machine. Without octave-cli or
+the MSS directory it says so and times fdi only (exit 0).
 
-usage: speed.py --fdi target/release/fdi --data ../shared/data --mss $MSS_DIR
-                [--octave-runs 3] [--fdi-runs 10]
+usage: speed.py --fdi target/release/fdi [--fdi target/static/release/fdi]
+                --data ../shared/data --mss $MSS_DIR [--octave-runs 3] [--fdi-runs 10]
 """
 import argparse
 import json
@@ -176,15 +178,42 @@ def machine():
     return f"nproc {n}, {model}"
 
 
-def commands(fdi, fpso, tmp, octave, driver):
-    """name -> (argv, accepted exit codes). The Octave entry only when it can run."""
-    cmds = {
-        "fdi fit --order-rule either": ([fdi, "fit", fpso, "--order-rule", "either", "-o",
-                                         os.path.join(tmp, "model.json")], (0, 3)),
-        "fdi fit (defaults)": ([fdi, "fit", fpso, "-o", os.path.join(tmp, "model-default.json")],
-                               (0, 3)),
-        "fdi convert": ([fdi, "convert", fpso, "-o", os.path.join(tmp, "db.json")], (0,)),
-    }
+def linkage(path):
+    """"static" when the ELF file at path has no program interpreter (no dynamic loader runs
+    before it), "dynamic" when it has one, "unknown" for a file that is not ELF."""
+    import struct
+    try:
+        with open(path, "rb") as f:
+            head = f.read(64)
+            if head[:4] != b"\x7fELF" or head[4] != 2:
+                return "unknown"
+            end = "<" if head[5] == 1 else ">"
+            phoff, = struct.unpack(end + "Q", head[32:40])
+            phentsize, phnum = struct.unpack(end + "HH", head[54:58])
+            f.seek(phoff)
+            table = f.read(phentsize * phnum)
+    except OSError:
+        return "unknown"
+    types = (struct.unpack(end + "I", table[k * phentsize:k * phentsize + 4])[0]
+             for k in range(phnum))
+    return "dynamic" if 3 in types else "static"  # PT_INTERP = 3
+
+
+def commands(fdis, fpso, tmp, octave, driver):
+    """name -> (argv, accepted exit codes), for each fdi binary in turn (named by its
+    linkage when there are several). The Octave entry only when it can run."""
+    cmds = {}
+    for n, fdi in enumerate(fdis):
+        tag = f" [{linkage(fdi)} {n + 1}]" if len(fdis) > 1 else ""
+        out = tmp if n == 0 else os.path.join(tmp, f"fdi-{n + 1}")
+        os.makedirs(out, exist_ok=True)
+        cmds[f"fdi fit --order-rule either{tag}"] = (
+            [fdi, "fit", fpso, "--order-rule", "either", "-o", os.path.join(out, "model.json")],
+            (0, 3))
+        cmds[f"fdi fit (defaults){tag}"] = (
+            [fdi, "fit", fpso, "-o", os.path.join(out, "model-default.json")], (0, 3))
+        cmds[f"fdi convert{tag}"] = ([fdi, "convert", fpso, "-o", os.path.join(out, "db.json")],
+                                     (0,))
     if driver:
         cmds["octave MSS FDIRadMod auto WA"] = ([octave, "--quiet", "--norc", driver], (0,))
     return cmds
@@ -226,11 +255,22 @@ def identification_seconds(stdout):
     return float(m.group(1)) / 1e3 if m else None
 
 
+def build_tag(name):
+    """The " [static 2]" that names a command's binary when several are timed, else ""."""
+    return name[name.index(" ["):] if " [" in name else ""
+
+
 def show_command(name, argv):
     """The command for the table: the tool's name, then the arguments with paths shortened
     to their base names."""
     tool = "octave-cli" if name.startswith("octave") else "fdi"
     return " ".join([tool] + [os.path.basename(a) if os.sep in a else a for a in argv[1:]])
+
+
+def seconds(x):
+    """Seconds to four significant digits or three decimals, whichever shows more: the fdi
+    runs take milliseconds, Octave's seconds."""
+    return f"{x:.3f}" if x >= 1 else f"{x:.4g}"
 
 
 def timing_table(cmds, res):
@@ -246,15 +286,15 @@ def timing_table(cmds, res):
         if ow and not name.startswith("octave"):
             ratio_b = f"{min(ow) / min(w):.0f}x"
             ratio_m = f"{statistics.median(ow) / statistics.median(w):.0f}x"
-        tool = "Octave + MSS" if name.startswith("octave") else "fdi"
+        tool = "Octave + MSS" if name.startswith("octave") else "fdi" + build_tag(name)
         # Per run: the whole process over the identification it reported, then the median.
         ident = res[name]["ident"]
         id_s = per = "-"
         if ident and len(ident) == len(w):
             id_s = f"{statistics.median(ident):.4f}"
             per = f"{statistics.median(a / b for a, b in zip(w, ident)):.2f}"
-        lines.append(f"| {tool} | `{show_command(name, argv)}` | {len(w)} | {min(w):.3f} | "
-                     f"{statistics.median(w):.3f} | {statistics.median(c):.3f} | "
+        lines.append(f"| {tool} | `{show_command(name, argv)}` | {len(w)} | {seconds(min(w))} | "
+                     f"{seconds(statistics.median(w))} | {seconds(statistics.median(c))} | "
                      f"{ratio_b} | {ratio_m} | {id_s} | {per} |")
     return "\n".join(lines)
 
@@ -291,7 +331,9 @@ def load_baseline(data):
 
 def parse_args():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--fdi", default="target/release/fdi", help="the fdi binary")
+    ap.add_argument("--fdi", action="append", default=None,
+                    help="an fdi binary; repeat to time several side by side, each named by its "
+                    "linkage (default target/release/fdi)")
     ap.add_argument("--data", default="../shared/data", help="the shared data directory")
     ap.add_argument("--mss", default=os.environ.get("MSS_DIR"),
                     help="MSS toolbox checkout (default $MSS_DIR)")
@@ -303,7 +345,7 @@ def parse_args():
 
 def main():
     a = parse_args()
-    fdi = os.path.abspath(a.fdi)
+    fdis = [os.path.abspath(p) for p in (a.fdi or ["target/release/fdi"])]
     fpso = os.path.abspath(os.path.join(a.data, "wamit-fpso", "fpso.1"))
     couplings, baseline = load_baseline(a.data)
     problem = octave_problem(a.octave, a.mss)
@@ -312,7 +354,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="fdi-speed-") as tmp:
         driver = None if problem else write_driver(
             tmp, a.mss, os.path.join(a.data, "mss-fpso-demo", "fpso.json"), couplings)
-        cmds = commands(fdi, fpso, tmp, a.octave, driver)
+        cmds = commands(fdis, fpso, tmp, a.octave, driver)
         res = measure(cmds, schedule(cmds, 0 if problem else a.octave_runs, a.fdi_runs), tmp)
         either = fdi_orders(os.path.join(tmp, "model.json"))
         default = fdi_orders(os.path.join(tmp, "model-default.json"))
