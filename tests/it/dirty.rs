@@ -438,3 +438,63 @@ fn the_compact_diagonals_are_passive_between_and_beyond_the_samples() {
     }
     assert!(repaired >= 3, "{repaired} diagonals repaired over {} files", files.len());
 }
+
+/// A run of the HAMS solver (fdi-io's fixtures, `scripts/hams/make_data.py`): `Buoy.1` in
+/// HAMS's layout, its first column as the run's `ControlFile.in` says.
+fn hams(case: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../crates/fdi-io/tests/data/hams")
+        .join(case)
+        .join("Output/Wamit_format/Buoy.1")
+}
+
+/// HAMS runs of one cylinder that write frequencies, wavenumbers or wavelengths give the models
+/// of the run that writes periods; the finite-depth run, whose ω = 0 and ω = ∞ rows HAMS
+/// computes for infinite depth, is fitted with A∞ estimated from its data and passes (with
+/// those rows as A∞, before the reader left them out, roll and pitch reached R² 0.88).
+#[test]
+fn hams_runs_fit_alike_whatever_their_first_column() {
+    let (_, _, truth) = fit(&hams("lid_period"));
+    assert_trustworthy("lid_period", &truth);
+    assert_every_coupling_passes("lid_period", &truth);
+    assert_eq!(truth.matrix.couplings.len(), 9);
+    for case in ["lid_frequency", "lid_wavenumber", "lid_wavelength", "nolid_frequency"] {
+        let (_, _, id) = fit(&hams(case));
+        assert_trustworthy(case, &id);
+        assert_every_coupling_passes(case, &id);
+        let pairs = |id: &Identification| -> Vec<(usize, usize)> {
+            id.matrix.couplings.iter().map(|c| (c.i, c.k)).collect()
+        };
+        assert_eq!(pairs(&id), pairs(&truth), "{case}");
+        if case.starts_with("lid") {
+            for (c, t) in id.matrix.couplings.iter().zip(&truth.matrix.couplings) {
+                assert_eq!(c.model.order, t.model.order, "{case} {}-{}", c.i + 1, c.k + 1);
+                assert!(
+                    (min_r2(&c.model) - min_r2(&t.model)).abs() < 1e-4,
+                    "{case} {}-{}: {} vs {}",
+                    c.i + 1,
+                    c.k + 1,
+                    min_r2(&c.model),
+                    min_r2(&t.model)
+                );
+            }
+        }
+    }
+    for case in ["depth20_period", "depth20_wavenumber"] {
+        let (db, _, id) = fit(&hams(case));
+        assert!(db.a_inf.is_none(), "{case}");
+        assert_trustworthy(case, &id);
+        assert_every_coupling_passes(case, &id);
+        for c in id.matrix.couplings.iter().filter(|c| c.i == c.k) {
+            assert!(min_r2(&c.model) >= 0.99, "{case} {}-{}", c.i + 1, c.k + 1);
+        }
+    }
+}
+
+/// Every fitted coupling's own verdict is `pass` (the whole matrix may still warn).
+fn assert_every_coupling_passes(name: &str, id: &Identification) {
+    for c in &id.matrix.couplings {
+        let a = id.job(c.i, c.k).and_then(|j| j.assessment.as_ref()).expect("an assessment");
+        assert_eq!(a.verdict, Verdict::Pass, "{name} {}-{}: {:?}", c.i + 1, c.k + 1, a.concerns);
+    }
+}

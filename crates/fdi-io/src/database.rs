@@ -352,6 +352,9 @@ warning_codes! {
     DuplicateFrequency = "duplicate-frequency",
     /// WAMIT, CSV: rows repeat earlier rows with identical values and were ignored.
     DuplicateRow = "duplicate-row",
+    /// HAMS: a finite-depth run's ω = 0 and ω = ∞ rows, which HAMS computes for infinite depth,
+    /// were left out.
+    HamsDeepLimits = "hams-deep-limits",
     /// VERES: the coefficients depend on the heading; one heading was read.
     HeadingDependent = "heading-dependent",
     /// Nemoh: the A∞ column of `IRF.tec` changes between rows; its first row was used.

@@ -29,9 +29,31 @@
 //!
 //! `NBODY` comes from the `.out` (one `XBODY =` line per body) or [`WamitOptions::nbody`];
 //! without either, every index is taken as a rigid-body mode of `⌈max(I, J)/6⌉` bodies.
+//!
+//! HAMS writes its results in this format to `<project>/Output/Wamit_format/Buoy.1`, with no
+//! `.out` or `.cfg`; what its first column holds is `Output_frequency_type` in
+//! `<project>/Input/ControlFile.in`, which is read when the `.1` lies in a `Wamit_format`
+//! directory of that layout ([`parse_hams_control`]; HAMS `InputFiles.f90`, `ImplementSubs.f90`
+//! and `PotentWavForce.f90`, and the files of HAMS runs in `tests/data/hams/`):
+//! - 1 the infinite-depth wavenumber ν = ω²/g, 2 the wavenumber k of the water depth h
+//!   (ω² = g k tanh kh), 3 the frequency in rad/s, 4 the period in s, 5 the wavelength 2π/k, with
+//!   the control file's `Waterdepth` (a depth ≤ 0 is infinite) and HAMS's own gravity: 9.80665
+//!   m/s², but 9.807 in its finite-depth dispersion solver (so for k and 2π/k of a finite depth).
+//! - The limits are flagged by the value the column would take there: 0 is ω = 0 and -1 ω = ∞
+//!   for the types that grow with ω (1–3), -1 is ω = 0 and 0 is ω = ∞ for the period and the
+//!   wavelength (4, 5, as in WAMIT).
+//! - The coefficients are Ā = A/ρ and B̄ = B/(ρω) with HAMS's ρ = 1025 kg/m³: WAMIT's rule with
+//!   L = 1, which is the length scale taken (no `ulen-assumed` warning).
+//! - HAMS computes the ω = 0 and ω = ∞ rows with the Green function of infinite depth whatever
+//!   the water depth (`FINGREEN3D` takes the source and its free-surface image alone there; the
+//!   rows of the 20 m fixture equal those of the infinite-depth one to every printed digit, and
+//!   its roll A∞ is 16 % above the value its finite frequencies tend to). For a finite depth they
+//!   are left out, with a `hams-deep-limits` warning.
+//!
+//! Options still win over what the files say (`iperout` keeps WAMIT's meaning then).
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 use crate::database::{Format, HydroDatabase, Source, Warning, WarningCode};
 use crate::error::{ReadError, ReadErrorKind};
@@ -88,8 +110,29 @@ pub struct CfgInfo {
     pub numhdr: Option<bool>,
 }
 
+/// Facts read from a HAMS `ControlFile.in`.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HamsControl {
+    /// `Output_frequency_type`: what the first column of the `.1` holds (1 infinite-depth
+    /// wavenumber, 2 wavenumber, 3 frequency, 4 period, 5 wavelength).
+    pub output_frequency_type: Option<u8>,
+    /// `Waterdepth`: `Some(None)` for infinite depth (HAMS takes a depth ≤ 0 so), `Some(Some(h))`
+    /// for h metres.
+    pub depth: Option<Option<f64>>,
+}
+
+/// HAMS's gravity (`WavDynMods.f90`), which its infinite-depth wavenumbers and wavelengths are
+/// computed with.
+pub const HAMS_GRAVITY: f64 = 9.80665;
+
+/// The gravity of HAMS's finite-depth dispersion solver (`DISPERSION` in `WavDynSubs.f90`), which
+/// its wavenumbers and wavelengths of a finite depth are computed with: not [`HAMS_GRAVITY`], so
+/// converting them back with that would move ω by 1.8e-5 of itself.
+pub const HAMS_DISPERSION_GRAVITY: f64 = 9.807;
+
 /// Reads `<root>.1`, looking beside it for `<root>.out` (ULEN, gravity, depth, NBODY) and
-/// `<root>.cfg` (IPEROUT). `options` override both.
+/// `<root>.cfg` (IPEROUT), or for HAMS's `ControlFile.in` (see the module docs). `options`
+/// override them.
 ///
 /// # Errors
 /// As [`parse`], with the path attached; [`ReadErrorKind::Io`] when a file exists but cannot be
@@ -123,6 +166,11 @@ pub fn parse_beside(
         let cfg = parse_cfg(&text::read_text(&cfg_path)?).map_err(|e| e.with_path(&cfg_path))?;
         ctx.metadata.push(("cfg_file".into(), cfg_path.display().to_string()));
         ctx.apply_cfg(&cfg, options);
+    }
+    if let Some(control_path) = path.and_then(hams_control_file) {
+        let control = parse_hams_control(&text::read_text(&control_path)?)
+            .map_err(|e| e.with_path(&control_path))?;
+        ctx.apply_hams(&control, &control_path, options)?;
     }
     parse_with(text, ctx)
 }
@@ -389,11 +437,66 @@ pub fn parse_cfg(text: &str) -> Result<CfgInfo, ReadError> {
     Ok(info)
 }
 
+/// Extracts `Output_frequency_type` and `Waterdepth` from the text of a HAMS `ControlFile.in`
+/// (lines `Key value`, the key case-insensitive, Fortran `D` exponents accepted).
+///
+/// # Errors
+/// [`ReadErrorKind::Syntax`] when one of those keys has a value that is not a number (an
+/// integer for `Output_frequency_type`).
+pub fn parse_hams_control(text: &str) -> Result<HamsControl, ReadError> {
+    let mut info = HamsControl::default();
+    for (line_no, line) in text::lines(text) {
+        let mut tokens = line.split_whitespace();
+        let (Some(key), value) = (tokens.next(), tokens.next().unwrap_or("")) else { continue };
+        if key.eq_ignore_ascii_case("Output_frequency_type") && info.output_frequency_type.is_none()
+        {
+            let parsed: u8 = value.parse().map_err(|_| {
+                ReadError::at(
+                    line_no,
+                    ReadErrorKind::Syntax {
+                        expected: "an integer value of Output_frequency_type".into(),
+                        found: format!("`{}`", text::clip(value)),
+                    },
+                )
+            })?;
+            info.output_frequency_type = Some(parsed);
+        } else if key.eq_ignore_ascii_case("Waterdepth") && info.depth.is_none() {
+            let h = text::number(value, line_no, "Waterdepth")?;
+            info.depth = Some((h > 0.0).then_some(h));
+        }
+    }
+    Ok(info)
+}
+
+/// `<project>/Input/ControlFile.in` for a `.1` at `<project>/Output/Wamit_format/NAME.1`, the
+/// layout HAMS writes, when that file exists.
+fn hams_control_file(path: &Path) -> Option<PathBuf> {
+    // Named as the `.1` is when its path holds the directories plainly; otherwise (`Buoy.1`
+    // read from inside `Wamit_format`, a path through `..`) from the canonical path.
+    let plain = path.components().all(|c| matches!(c, Component::Normal(_) | Component::RootDir));
+    let lexical = path.parent().and_then(Path::parent).and_then(Path::parent);
+    let file = match lexical {
+        Some(_) if plain => path.to_path_buf(),
+        _ => path.canonicalize().ok()?,
+    };
+    let wamit_format = file.parent()?;
+    let name = wamit_format.file_name()?.to_str()?;
+    if !name.eq_ignore_ascii_case("Wamit_format") {
+        return None;
+    }
+    let control = wamit_format.parent()?.parent()?.join("Input").join("ControlFile.in");
+    control.is_file().then_some(control)
+}
+
 /// The files of the same run beside a WAMIT `.1` file that exist: `<root>.out`, `<root>.cfg`
-/// (both read with it) and `<root>.hst` (hydrostatics), in either case of the extension. A
-/// front end protects them from being overwritten by an output.
+/// (both read with it) and `<root>.hst` (hydrostatics), in either case of the extension, and
+/// HAMS's `ControlFile.in` for a `.1` in HAMS's layout. A front end protects them from being
+/// overwritten by an output.
 pub fn companion_files(path: &Path) -> Vec<PathBuf> {
-    ["out", "cfg", "hst"].into_iter().filter_map(|ext| sibling(path, ext)).collect()
+    let mut files: Vec<PathBuf> =
+        ["out", "cfg", "hst"].into_iter().filter_map(|ext| sibling(path, ext)).collect();
+    files.extend(hams_control_file(path));
+    files
 }
 
 /// `<root>.<ext>` (or upper-case `<ext>`) beside `path`, when it exists.
@@ -411,6 +514,10 @@ struct Context {
     ulen: Option<(f64, &'static str)>,
     g: Option<(f64, &'static str)>,
     iperout: Option<(u8, &'static str)>,
+    /// HAMS's `Output_frequency_type`, when a control file was read and no option overrides it.
+    hams_type: Option<u8>,
+    /// Whether a HAMS control file was read.
+    hams: bool,
     nbody: Option<(usize, &'static str)>,
     depth: Option<f64>,
     depth_known: bool,
@@ -427,6 +534,8 @@ impl Context {
             ulen: options.ulen.map(|v| (v, "option")),
             g: options.g.map(|v| (v, "option")),
             iperout: options.iperout.map(|v| (v, "option")),
+            hams_type: None,
+            hams: false,
             nbody: options.nbody.map(|v| (v, "option")),
             depth: None,
             depth_known: false,
@@ -472,18 +581,159 @@ impl Context {
             self.iperout = Some((v, ".cfg"));
         }
     }
+
+    /// What a HAMS control file says: the first column (unless an `iperout` option or a `.cfg`
+    /// already says), the depth, HAMS's gravity and the length scale 1 (unless options say).
+    fn apply_hams(
+        &mut self,
+        control: &HamsControl,
+        control_path: &Path,
+        options: &WamitOptions,
+    ) -> Result<(), ReadError> {
+        self.hams = true;
+        self.metadata.push(("hams_control_file".into(), control_path.display().to_string()));
+        if let (Some(t), None) = (control.output_frequency_type, self.iperout) {
+            if !(1..=5).contains(&t) {
+                return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+                    "HAMS Output_frequency_type {t} (HAMS defines 1 = infinite-depth wavenumber, \
+                     2 = wavenumber, 3 = frequency, 4 = period, 5 = wavelength)"
+                )))
+                .with_path(control_path));
+            }
+            self.hams_type = Some(t);
+        }
+        if let Some(depth) = control.depth {
+            self.depth = depth;
+            self.depth_known = true;
+        }
+        if options.g.is_none() {
+            self.g = Some((HAMS_GRAVITY, "HAMS"));
+        }
+        if options.ulen.is_none() {
+            self.ulen = Some((1.0, "HAMS"));
+        }
+        Ok(())
+    }
+
+    /// What the first column holds, from the options and files read.
+    fn first_column(&self) -> Result<(FirstColumn, String, &'static str), ReadError> {
+        if let Some(t) = self.hams_type {
+            // HAMS's own two constants, unless a gravity option replaces both.
+            let g = self.g.map_or(HAMS_GRAVITY, |(g, _)| g);
+            let gravity = match (self.depth, self.g) {
+                (None, _) => Gravity { g, depth: None },
+                (Some(h), Some((g, "option"))) => Gravity { g, depth: Some(h) },
+                (Some(h), _) => Gravity { g: HAMS_DISPERSION_GRAVITY, depth: Some(h) },
+            };
+            let column = match t {
+                1 => FirstColumn::DeepWavenumber { g },
+                2 => FirstColumn::Wavenumber(gravity),
+                3 => FirstColumn::Frequency { hams: true },
+                4 => FirstColumn::Period,
+                _ => FirstColumn::Wavelength(gravity),
+            };
+            return Ok((column, format!("HAMS {t}"), "ControlFile.in"));
+        }
+        let (iperout, source) = self.iperout.unwrap_or((1, "default"));
+        match iperout {
+            1 => Ok((FirstColumn::Period, iperout.to_string(), source)),
+            2 => Ok((FirstColumn::Frequency { hams: false }, iperout.to_string(), source)),
+            _ => {
+                let meaning = match iperout {
+                    3 => "infinite-depth nondimensional wavenumber KL",
+                    4 => "finite-depth nondimensional wavenumber",
+                    5 => "wavelength",
+                    _ => "not defined by WAMIT",
+                };
+                Err(ReadError::new(ReadErrorKind::Unsupported(format!(
+                    "IPEROUT {iperout} ({meaning}; this reader handles 1 = period in s and 2 = frequency in rad/s)"
+                ))))
+            }
+        }
+    }
 }
 
-/// The limit a flag value of the first column stands for: -1 (infinite period, ω = 0) or 0
-/// (zero period, ω = ∞).
-fn limit_flag(per: f64) -> Option<Freq> {
+/// What the positive values of a `.1` file's first column are, and how its limits are flagged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FirstColumn {
+    /// The period in s (WAMIT `IPEROUT` 1, HAMS 4).
+    Period,
+    /// The frequency in rad/s (WAMIT `IPEROUT` 2; `hams`: HAMS 3, whose limit flags are those of
+    /// a frequency, 0 at ω = 0 and -1 at ω = ∞).
+    Frequency { hams: bool },
+    /// HAMS 1: ν = ω²/g, 1/m.
+    DeepWavenumber { g: f64 },
+    /// HAMS 2: the wavenumber k, 1/m, ω² = g k tanh kh.
+    Wavenumber(Gravity),
+    /// HAMS 5: the wavelength 2π/k, m.
+    Wavelength(Gravity),
+}
+
+/// The dispersion relation a wavenumber was computed with: ω² = g k tanh kh, or g k for an
+/// infinite depth (`None`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Gravity {
+    g: f64,
+    depth: Option<f64>,
+}
+
+impl Gravity {
+    /// ω for the wavenumber `k`.
+    fn omega(self, k: f64) -> f64 {
+        (self.g * k * self.depth.map_or(1.0, |h| (k * h).tanh())).sqrt()
+    }
+}
+
+impl FirstColumn {
+    /// Whether the value flagging ω = 0 is 0 (and -1 flags ω = ∞): the columns that grow with ω
+    /// in HAMS's files. Elsewhere -1 flags ω = 0 and 0 flags ω = ∞ (WAMIT's rule).
+    fn zero_flag_is_zero(self) -> bool {
+        matches!(
+            self,
+            FirstColumn::Frequency { hams: true }
+                | FirstColumn::DeepWavenumber { .. }
+                | FirstColumn::Wavenumber { .. }
+        )
+    }
+
+    /// What the column is, and its unit, for messages.
+    fn describe(self) -> (&'static str, &'static str) {
+        match self {
+            FirstColumn::Period => ("period", "s"),
+            FirstColumn::Frequency { .. } => ("frequency", "rad/s"),
+            FirstColumn::DeepWavenumber { .. } => ("infinite-depth wavenumber", "1/m"),
+            FirstColumn::Wavenumber { .. } => ("wavenumber", "1/m"),
+            FirstColumn::Wavelength { .. } => ("wavelength", "m"),
+        }
+    }
+
+    /// ω for a positive value `v` of the column.
+    fn omega(self, v: f64) -> f64 {
+        match self {
+            FirstColumn::Period => 2.0 * PI / v,
+            FirstColumn::Frequency { .. } => v,
+            FirstColumn::DeepWavenumber { g } => (g * v).sqrt(),
+            FirstColumn::Wavenumber(gravity) => gravity.omega(v),
+            FirstColumn::Wavelength(gravity) => gravity.omega(2.0 * PI / v),
+        }
+    }
+}
+
+/// The limit a flag value of the first column stands for: -1 or 0, which is ω = 0 and which
+/// ω = ∞ as `column` says.
+fn limit_flag(per: f64, column: FirstColumn) -> Option<Freq> {
+    let (minus_one, zero) = if column.zero_flag_is_zero() {
+        (Freq::Infinite, Freq::Zero)
+    } else {
+        (Freq::Zero, Freq::Infinite)
+    };
     // Fortran prints the flags exactly (`-0.100000E+01`, `0.000000E+00`), so exact comparison
     // is what identifies them.
     #[allow(clippy::float_cmp)]
     let flag = if per == -1.0 {
-        Some(Freq::Zero)
+        Some(minus_one)
     } else if per == 0.0 {
-        Some(Freq::Infinite)
+        Some(zero)
     } else {
         None
     };
@@ -491,24 +741,29 @@ fn limit_flag(per: f64) -> Option<Freq> {
 }
 
 /// Row classification by the first column.
-fn classify(per: f64, iperout: u8, line: usize) -> Result<Freq, ReadError> {
-    if let Some(flag) = limit_flag(per) {
+fn classify(per: f64, column: FirstColumn, line: usize) -> Result<Freq, ReadError> {
+    if let Some(flag) = limit_flag(per, column) {
         return Ok(flag);
     }
-    let (what, unit) = if iperout == 2 { ("frequency", "rad/s") } else { ("period", "s") };
+    let (what, unit) = column.describe();
     if per < 0.0 {
+        let limit = match column {
+            FirstColumn::Wavelength(_) => "the infinite wavelength",
+            _ if column.zero_flag_is_zero() => "HAMS's flag of ω = ∞",
+            _ => "the infinite period",
+        };
         return Err(ReadError::at(
             line,
             ReadErrorKind::Invalid {
                 what: what.into(),
                 detail: format!(
-                    "{} {unit} (the only negative value allowed is -1, the infinite period)",
+                    "{} {unit} (the only negative value allowed is -1, {limit})",
                     text::show(per)
                 ),
             },
         ));
     }
-    let omega = if iperout == 2 { per } else { 2.0 * PI / per };
+    let omega = column.omega(per);
     if !omega.is_finite() {
         return Err(ReadError::at(
             line,
@@ -536,18 +791,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
             detail: format!("{} m (must be positive)", text::show(l)),
         }));
     }
-    let (iperout, iperout_source) = ctx.iperout.unwrap_or((1, "default"));
-    if iperout != 1 && iperout != 2 {
-        let meaning = match iperout {
-            3 => "infinite-depth nondimensional wavenumber KL",
-            4 => "finite-depth nondimensional wavenumber",
-            5 => "wavelength",
-            _ => "not defined by WAMIT",
-        };
-        return Err(ReadError::new(ReadErrorKind::Unsupported(format!(
-            "IPEROUT {iperout} ({meaning}; this reader handles 1 = period in s and 2 = frequency in rad/s)"
-        ))));
-    }
+    let (column, iperout, iperout_source) = ctx.first_column()?;
 
     let mut table = LongTable::default();
     let mut tally = DuplicateTally::default();
@@ -573,7 +817,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
             continue;
         }
         seen_row = true;
-        let limit = first.and_then(limit_flag).is_some();
+        let limit = first.and_then(|v| limit_flag(v, column)).is_some();
         if limit && !(4..=5).contains(&n) {
             return Err(ReadError::at(
                 line_no,
@@ -593,7 +837,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
             ));
         }
         let per = text::checked_number(tokens[0], first, line_no, "PER")?;
-        let freq = classify(per, iperout, line_no)?;
+        let freq = classify(per, column, line_no)?;
         let i = text::dof_index(tokens[1], line_no, "I")?;
         let j = text::dof_index(tokens[2], line_no, "J")?;
         let a = text::number(tokens[3], line_no, "A")?;
@@ -663,6 +907,24 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
     let (g, g_source) = ctx.g.unwrap_or((9.81, "assumed"));
 
     let mut asm = table.assemble(n_dofs, |i, k| format!("({},{})", i + 1, k + 1))?;
+    if let (true, Some(h)) = (ctx.hams, ctx.depth)
+        && (asm.a_inf.is_some() || asm.a_zero.is_some())
+    {
+        // HAMS's Green function at ω = 0 and ω = ∞ is the source and its free-surface image
+        // alone, without the seabed's images (`FINGREEN3D`), whatever the depth.
+        asm.a_inf = None;
+        asm.a_zero = None;
+        ctx.warnings.push(Warning {
+            line: None,
+            code: WarningCode::HamsDeepLimits,
+            message: format!(
+                "HAMS computes the ω = 0 and ω = ∞ rows for infinite depth whatever the water \
+                 depth ({} m here): they are not this run's limits and were left out (fdi fit \
+                 then estimates A∞ from the data)",
+                text::show(h)
+            ),
+        });
+    }
     // Dimensionalise: A = Ā ρ Lᵏ, B = B̄ ρ ω Lᵏ, k = 3 + rotations among (i, j).
     let is_rotation = |d: usize| d < n_rigid && d % 6 >= 3;
     let length_power =
@@ -709,7 +971,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         ("ulen".into(), text::show(ulen)),
         ("ulen_source".into(), ulen_source.into()),
         ("g_source".into(), g_source.into()),
-        ("iperout".into(), iperout.to_string()),
+        ("iperout".into(), iperout),
         ("iperout_source".into(), iperout_source.into()),
         ("nbody".into(), n_bodies.to_string()),
         ("nbody_source".into(), nbody_source.into()),

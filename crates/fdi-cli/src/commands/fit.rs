@@ -60,9 +60,13 @@ pub(crate) fn run(args: &FitArgs) -> anyhow::Result<u8> {
     for companion in &read.companions {
         targets.targets.protect(companion)?;
     }
-    // The table shows no reader warnings; this one says that the data may not be the run the
-    // user thinks (a `.out` of another run beside the `.1`), so it is printed before the fit.
-    for w in read.database.warnings.iter().filter(|w| w.code == WarningCode::BodyWithoutData) {
+    // The table shows no reader warnings; these two say that the data may not be the run the
+    // user thinks (a `.out` of another run beside the `.1`) or that the file's A∞ was not used
+    // (HAMS's finite-depth limits), so they are printed before the fit.
+    let shown = |code: &WarningCode| {
+        matches!(code, WarningCode::BodyWithoutData | WarningCode::HamsDeepLimits)
+    };
+    for w in read.database.warnings.iter().filter(|w| shown(&w.code)) {
         output::note(&format!("warning: {}: {} ({})", read.name, w.message, w.code));
     }
     let source = SourceInfo::from_read(&read);

@@ -266,3 +266,36 @@ fn fresp_reads_standard_input() {
         stdout(&o)
     );
 }
+
+/// A HAMS run in HAMS's layout: the first column as its `ControlFile.in` says (frequencies in
+/// rad/s here, not periods); a finite-depth run's limits are left out, and `fdi fit` says so
+/// on stderr and estimates A∞.
+#[test]
+fn fit_reads_hams_runs_by_their_control_file() {
+    let dir = tmp();
+    let d = dir.path();
+    let o = fdi(d, &["fit", &format!("{DATA}/hams/lid_frequency/Output/Wamit_format/Buoy.1")]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("20 frequencies 0.1500 .. 3.0000 rad/s"), "{out}");
+    assert!(stderr(&o).is_empty(), "{}", stderr(&o));
+    // Named from inside `Wamit_format` (nothing is written without -o).
+    let inside = Path::new(DATA).join("hams/lid_frequency/Output/Wamit_format");
+    let o = fdi(&inside, &["fit", "Buoy.1"]);
+    assert!(
+        stdout(&o).starts_with("Buoy.1: wamit format, 6 DOFs, 20 frequencies 0.1500 .. 3.0000")
+    );
+    let o = fdi(d, &["fit", &format!("{DATA}/hams/depth20_wavenumber/Output/Wamit_format/Buoy.1")]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stderr(&o).starts_with(&format!(
+            "warning: {DATA}/hams/depth20_wavenumber/Output/Wamit_format/Buoy.1: HAMS computes \
+             the ω = 0 and ω = ∞ rows for infinite depth whatever the water depth (20 m here): \
+             they are not this run's limits and were left out (fdi fit then estimates A∞ from the \
+             data) (hams-deep-limits)\n"
+        )),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stdout(&o).contains("* A_inf estimated from the data"), "{}", stdout(&o));
+}

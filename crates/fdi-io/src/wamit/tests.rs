@@ -602,3 +602,168 @@ fn the_out_is_read_to_its_header_when_the_header_answers_every_value() {
     let info = read_out(&out).unwrap();
     assert_eq!((info.depth, info.nbody), (Some(Some(50.0)), Some(7)));
 }
+
+fn hams(case: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/hams")
+        .join(case)
+        .join("Output/Wamit_format/Buoy.1")
+}
+
+fn meta<'a>(db: &'a HydroDatabase, key: &str) -> Option<&'a str> {
+    db.source.metadata.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+}
+
+/// The largest relative difference between two slices of equal length.
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / x.abs().max(y.abs()).max(1e-300))
+        .fold(0.0, f64::max)
+}
+
+/// HAMS runs that differ only in what the first column holds read to the same database as the
+/// run that writes periods: ω within the seven digits HAMS prints, the coefficients (the same
+/// printed numbers) exactly, B through ω; the limits, flagged 0 and -1 the other way round for
+/// the columns that grow with ω, in their places.
+#[test]
+fn hams_output_types_read_alike() {
+    for (truth, cases) in [
+        ("lid_period", &["lid_frequency", "lid_wavenumber", "lid_wavelength"][..]),
+        ("depth20_period", &["depth20_wavenumber"][..]),
+    ] {
+        let want = read(&hams(truth), &WamitOptions::default()).unwrap();
+        assert_eq!(want.omega.len(), 20, "{truth}");
+        assert!((want.omega[0] - 0.15).abs() < 1e-6 && (want.omega[19] - 3.0).abs() < 1e-6);
+        let finite_depth = want.depth.is_some();
+        let warned: &[&str] = if finite_depth { &["hams-deep-limits"] } else { &[] };
+        assert_eq!(codes(&want), warned, "{truth}");
+        assert_eq!(want.a_inf.is_none(), finite_depth, "{truth}");
+        for case in cases {
+            let got = read(&hams(case), &WamitOptions::default()).unwrap();
+            assert!(max_rel(&got.omega, &want.omega) < 2e-6, "{case}: {:?}", got.omega);
+            assert_eq!(got.added_mass.values, want.added_mass.values, "{case}");
+            assert!(max_rel(&got.damping.values, &want.damping.values) < 2e-6, "{case}");
+            assert_eq!(got.a_inf, want.a_inf, "{case}");
+            assert_eq!(got.a_zero, want.a_zero, "{case}");
+            assert_eq!((got.depth, got.g), (want.depth, want.g), "{case}");
+            assert_eq!(codes(&got), warned, "{case}");
+        }
+    }
+}
+
+/// What a HAMS control file gives: the depth, HAMS's gravity, ULEN = 1 without a warning, and
+/// the first column's type in the metadata; A(0) is the larger heave added mass (the -1 row of
+/// a period file, the 0 row of a frequency file).
+#[test]
+fn hams_control_file_facts() {
+    let db = read(&hams("depth20_wavenumber"), &WamitOptions::default()).unwrap();
+    assert_eq!(db.depth, Some(20.0));
+    assert_eq!(db.g, HAMS_GRAVITY);
+    assert_eq!(meta(&db, "iperout"), Some("HAMS 2"));
+    assert_eq!(meta(&db, "iperout_source"), Some("ControlFile.in"));
+    assert_eq!(meta(&db, "ulen_source"), Some("HAMS"));
+    assert!(meta(&db, "hams_control_file").unwrap().ends_with("Input/ControlFile.in"));
+    let db = read(&hams("lid_frequency"), &WamitOptions::default()).unwrap();
+    assert_eq!(db.depth, None);
+    assert_eq!(meta(&db, "depth_source"), None);
+    let (a0, ainf) = (db.a_zero.as_ref().unwrap().get(2, 2), db.a_inf.as_ref().unwrap().get(2, 2));
+    assert!(close(a0, 2.908901e2 * RHO) && close(ainf, 2.371480e2 * RHO), "{a0} {ainf}");
+    // The .1 and its control file are what a front end protects.
+    let companions = companion_files(&hams("lid_frequency"));
+    assert_eq!(companions.len(), 1);
+    assert!(companions[0].ends_with("lid_frequency/Input/ControlFile.in"));
+    // An iperout option wins (with WAMIT's meaning): the frequencies are then taken as periods.
+    let db = read(&hams("lid_frequency"), &WamitOptions { iperout: Some(1), ..Default::default() })
+        .unwrap();
+    assert!(close(db.omega[0], 2.0 * PI / 3.0));
+}
+
+/// The quirk behind `hams-deep-limits`: the ω = 0 and ω = ∞ rows of the 20 m run are those of
+/// the infinite-depth run, to every printed digit, while its finite frequencies differ.
+#[test]
+fn hams_finite_depth_limits_are_those_of_infinite_depth() {
+    let rows = |case: &str, limits: bool| -> Vec<String> {
+        let text = std::fs::read_to_string(hams(case)).unwrap();
+        text.lines()
+            .filter(|l| {
+                let first = l.split_whitespace().next().unwrap_or("");
+                (first == "-1.000000E+00" || first == "0.000000E+00") == limits
+            })
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(rows("depth20_period", true).len(), 72);
+    assert_eq!(rows("depth20_period", true), rows("lid_period", true));
+    assert_ne!(rows("depth20_period", false), rows("lid_period", false));
+    let db = read(&hams("depth20_period"), &WamitOptions::default()).unwrap();
+    assert!(db.a_inf.is_none() && db.a_zero.is_none());
+    assert_eq!(
+        db.warnings[0].message,
+        "HAMS computes the ω = 0 and ω = ∞ rows for infinite depth whatever the water depth (20 m \
+         here): they are not this run's limits and were left out (fdi fit then estimates A∞ from \
+         the data)"
+    );
+}
+
+#[test]
+fn hams_control_parse_and_errors() {
+    let text = "   Waterdepth  -100.0D0\n    Output_frequency_type   3\n";
+    assert_eq!(
+        parse_hams_control(text).unwrap(),
+        HamsControl { output_frequency_type: Some(3), depth: Some(None) }
+    );
+    let text = "   Waterdepth  2.5D1\n";
+    assert_eq!(parse_hams_control(text).unwrap().depth, Some(Some(25.0)));
+    assert_eq!(
+        parse_hams_control("  Output_frequency_type  x\n").unwrap_err().to_string(),
+        "line 1: expected an integer value of Output_frequency_type, found `x`"
+    );
+    // A type HAMS does not define is refused, naming the control file.
+    let dir = std::env::temp_dir().join(format!("fdi-hams-type-{}", std::process::id()));
+    let (input, output) = (dir.join("Input"), dir.join("Output/Wamit_format"));
+    std::fs::create_dir_all(&input).unwrap();
+    std::fs::create_dir_all(&output).unwrap();
+    std::fs::write(input.join("ControlFile.in"), "    Output_frequency_type   6\n").unwrap();
+    std::fs::write(output.join("Buoy.1"), "  1.0  3  3  1.0  0.1\n").unwrap();
+    let e = read(&output.join("Buoy.1"), &WamitOptions::default()).unwrap_err().to_string();
+    // In a frequency file -1 flags ω = ∞; no other negative value is allowed.
+    std::fs::write(input.join("ControlFile.in"), "    Output_frequency_type   3\n").unwrap();
+    std::fs::write(output.join("Buoy.1"), "  1.0  3  3  1.0  0.1\n -0.5  3  3  1.0  0.1\n")
+        .unwrap();
+    let negative = read(&output.join("Buoy.1"), &WamitOptions::default()).unwrap_err();
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(
+        negative.to_string(),
+        format!(
+            "{}:2: invalid frequency: -0.5 rad/s (the only negative value allowed is -1, \
+             HAMS's flag of ω = ∞)",
+            output.join("Buoy.1").display()
+        )
+    );
+    assert_eq!(
+        e,
+        format!(
+            "{}: unsupported: HAMS Output_frequency_type 6 (HAMS defines 1 = infinite-depth \
+             wavenumber, 2 = wavenumber, 3 = frequency, 4 = period, 5 = wavelength)",
+            input.join("ControlFile.in").display()
+        )
+    );
+}
+
+/// The control file is found whichever way the `.1` is named: plainly, or through `..` (from
+/// inside `Wamit_format`: the CLI test `fit_reads_hams_runs_by_their_control_file`); a `.1`
+/// elsewhere has none.
+#[test]
+fn hams_control_file_is_found_from_relative_paths() {
+    let case = hams("lid_frequency");
+    let wamit_format = case.parent().unwrap();
+    let control = wamit_format.join("../../Input/ControlFile.in").canonicalize().unwrap();
+    let found = |p: &Path| hams_control_file(p).map(|c| c.canonicalize().unwrap());
+    assert_eq!(found(&case), Some(control.clone()));
+    let dotted = wamit_format.join("../Wamit_format/Buoy.1");
+    assert_eq!(found(&dotted), Some(control));
+    let elsewhere = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/wamit/omega.1");
+    assert_eq!(hams_control_file(&elsewhere), None);
+}
