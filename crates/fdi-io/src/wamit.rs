@@ -615,7 +615,8 @@ impl Context {
         Ok(())
     }
 
-    /// What the first column holds, from the options and files read.
+    /// What the first column holds, from the options and files read, with its metadata value
+    /// (WAMIT's `IPEROUT`, or a description of HAMS's type) and where that came from.
     fn first_column(&self) -> Result<(FirstColumn, String, &'static str), ReadError> {
         if let Some(t) = self.hams_type {
             // HAMS's own two constants, unless a gravity option replaces both.
@@ -632,7 +633,9 @@ impl Context {
                 4 => FirstColumn::Period,
                 _ => FirstColumn::Wavelength(gravity),
             };
-            return Ok((column, format!("HAMS {t}"), "ControlFile.in"));
+            let (what, unit) = column.describe();
+            let shown = format!("{what} in {unit} (HAMS Output_frequency_type {t})");
+            return Ok((column, shown, "ControlFile.in"));
         }
         let (iperout, source) = self.iperout.unwrap_or((1, "default"));
         match iperout {
@@ -791,7 +794,8 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
             detail: format!("{} m (must be positive)", text::show(l)),
         }));
     }
-    let (column, iperout, iperout_source) = ctx.first_column()?;
+    // The first column's meaning: WAMIT's IPEROUT, or what HAMS's control file says.
+    let (column, first_column, first_column_source) = ctx.first_column()?;
 
     let mut table = LongTable::default();
     let mut tally = DuplicateTally::default();
@@ -971,8 +975,11 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         ("ulen".into(), text::show(ulen)),
         ("ulen_source".into(), ulen_source.into()),
         ("g_source".into(), g_source.into()),
-        ("iperout".into(), iperout),
-        ("iperout_source".into(), iperout_source.into()),
+        (if ctx.hams_type.is_some() { "first_column" } else { "iperout" }.into(), first_column),
+        (
+            if ctx.hams_type.is_some() { "first_column_source" } else { "iperout_source" }.into(),
+            first_column_source.into(),
+        ),
         ("nbody".into(), n_bodies.to_string()),
         ("nbody_source".into(), nbody_source.into()),
     ];

@@ -661,8 +661,9 @@ fn hams_control_file_facts() {
     let db = read(&hams("depth20_wavenumber"), &WamitOptions::default()).unwrap();
     assert_eq!(db.depth, Some(20.0));
     assert_eq!(db.g, HAMS_GRAVITY);
-    assert_eq!(meta(&db, "iperout"), Some("HAMS 2"));
-    assert_eq!(meta(&db, "iperout_source"), Some("ControlFile.in"));
+    assert_eq!(meta(&db, "first_column"), Some("wavenumber in 1/m (HAMS Output_frequency_type 2)"));
+    assert_eq!(meta(&db, "first_column_source"), Some("ControlFile.in"));
+    assert_eq!(meta(&db, "iperout"), None);
     assert_eq!(meta(&db, "ulen_source"), Some("HAMS"));
     assert!(meta(&db, "hams_control_file").unwrap().ends_with("Input/ControlFile.in"));
     let db = read(&hams("lid_frequency"), &WamitOptions::default()).unwrap();
