@@ -46,9 +46,11 @@
 //!   L = 1, which is the length scale taken (no `ulen-assumed` warning).
 //! - HAMS computes the ω = 0 and ω = ∞ rows with the Green function of infinite depth whatever
 //!   the water depth (`FINGREEN3D` takes the source and its free-surface image alone there; the
-//!   rows of the 20 m fixture equal those of the infinite-depth one to every printed digit, and
-//!   its roll A∞ is 16 % above the value its finite frequencies tend to). For a finite depth they
-//!   are left out, with a `hams-deep-limits` warning.
+//!   rows of the 20 m fixture equal those of the infinite-depth one to every printed digit),
+//!   and its finite-depth rows need not tend to them: on the 20 m fixture they lie 10 % (heave)
+//!   to 28 % (roll) above the infinite-depth rows at 3 rad/s, where kh ≈ 18, and with those rows
+//!   as A∞ roll and pitch fit to R² 0.88. For a finite depth they are left out, with a
+//!   `hams-deep-limits` warning, so that A∞ is estimated from the rows it goes with.
 //!
 //! Options still win over what the files say (`iperout` keeps WAMIT's meaning then).
 
@@ -915,16 +917,17 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         && (asm.a_inf.is_some() || asm.a_zero.is_some())
     {
         // HAMS's Green function at ω = 0 and ω = ∞ is the source and its free-surface image
-        // alone, without the seabed's images (`FINGREEN3D`), whatever the depth.
+        // alone, without the seabed's images (`FINGREEN3D`), whatever the depth: not the one
+        // of the finite frequencies.
         asm.a_inf = None;
         asm.a_zero = None;
         ctx.warnings.push(Warning {
             line: None,
             code: WarningCode::HamsDeepLimits,
             message: format!(
-                "HAMS computes the ω = 0 and ω = ∞ rows for infinite depth whatever the water \
-                 depth ({} m here): they are not this run's limits and were left out (fdi fit \
-                 then estimates A∞ from the data)",
+                "HAMS computes the ω = 0 and ω = ∞ rows with the Green function of infinite depth \
+                 whatever the water depth ({} m here), not with that of the other rows: they were \
+                 left out (fdi fit then estimates A∞ from the data)",
                 text::show(h)
             ),
         });

@@ -290,9 +290,9 @@ fn fit_reads_hams_runs_by_their_control_file() {
     assert!(
         stderr(&o).starts_with(&format!(
             "warning: {DATA}/hams/depth20_wavenumber/Output/Wamit_format/Buoy.1: HAMS computes \
-             the ω = 0 and ω = ∞ rows for infinite depth whatever the water depth (20 m here): \
-             they are not this run's limits and were left out (fdi fit then estimates A∞ from the \
-             data) (hams-deep-limits)\n"
+             the ω = 0 and ω = ∞ rows with the Green function of infinite depth whatever the \
+             water depth (20 m here), not with that of the other rows: they were left out (fdi \
+             fit then estimates A∞ from the data) (hams-deep-limits)\n"
         )),
         "{}",
         stderr(&o)

@@ -702,9 +702,9 @@ fn hams_finite_depth_limits_are_those_of_infinite_depth() {
     assert!(db.a_inf.is_none() && db.a_zero.is_none());
     assert_eq!(
         db.warnings[0].message,
-        "HAMS computes the ω = 0 and ω = ∞ rows for infinite depth whatever the water depth (20 m \
-         here): they are not this run's limits and were left out (fdi fit then estimates A∞ from \
-         the data)"
+        "HAMS computes the ω = 0 and ω = ∞ rows with the Green function of infinite depth \
+         whatever the water depth (20 m here), not with that of the other rows: they were left \
+         out (fdi fit then estimates A∞ from the data)"
     );
 }
 
