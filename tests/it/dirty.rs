@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 
 use fdi_io::config::FitConfig;
-use fdi_radiation::pipeline::{self, CouplingClass, Identification, Verdict};
+use fdi_radiation::pipeline::{self, Concern, CouplingClass, Identification, Verdict};
 use fdi_radiation::{MatrixData, RadiationModel};
 
 fn fixture(name: &str) -> PathBuf {
@@ -496,5 +496,52 @@ fn assert_every_coupling_passes(name: &str, id: &Identification) {
     for c in &id.matrix.couplings {
         let a = id.job(c.i, c.k).and_then(|j| j.assessment.as_ref()).expect("an assessment");
         assert_eq!(a.verdict, Verdict::Pass, "{name} {}-{}: {:?}", c.i + 1, c.k + 1, a.concerns);
+    }
+}
+
+/// A file's A∞ that does not belong with its data is named as the cause of a low R²: the 20 m
+/// HAMS run given back the ω = ∞ rows HAMS wrote for it (those of infinite depth, which the
+/// reader leaves out) fails in roll and pitch, and each says that with A∞ estimated from the
+/// same samples the R² rule is met; that R² is the one `--ainf estimate` gets. Couplings that
+/// meet the rule with the file's A∞ carry no such concern.
+#[test]
+fn a_files_a_inf_that_does_not_fit_its_data_is_named() {
+    let read = |case: &str| {
+        fdi_io::read(&hams(case), &fdi_io::ReadOptions::default()).expect("HAMS run").database
+    };
+    let mut db = read("depth20_period");
+    db.a_inf = read("lid_period").a_inf;
+    let data = db.to_matrix_data().expect("radiation data");
+    let plan = FitConfig::default().to_plan(db.n_dofs()).expect("a valid plan");
+    let id = pipeline::run(&data, Some(&db.has_data), &plan).expect("identification");
+    let mut estimate = plan.clone();
+    estimate.a_inf = pipeline::AInf::Estimate;
+    let na = pipeline::run(&data, Some(&db.has_data), &estimate).expect("identification");
+    let named = |id: &Identification, i: usize, k: usize| {
+        let a = id.job(i, k).and_then(|j| j.assessment.as_ref()).expect("an assessment");
+        let found = a.concerns.iter().find_map(|c| match c {
+            Concern::AInfGivenDisagrees { given, estimated, r2 } => Some((*given, *estimated, *r2)),
+            _ => None,
+        });
+        (a.verdict, found)
+    };
+    for dof in [3, 4] {
+        let (verdict, found) = named(&id, dof, dof);
+        assert_eq!(verdict, Verdict::Fail, "{dof}");
+        let (given, estimated, r2) = found.expect("the A∞ concern");
+        // Copied, not computed: the same bits.
+        assert_eq!(given.to_bits(), data.a_inf(dof, dof).unwrap().to_bits());
+        assert!(given / estimated - 1.0 > 0.1, "{given} {estimated}");
+        assert!(r2 >= 0.99, "{r2}");
+        let m = &na.matrix.model(dof, dof).expect("the NA model");
+        assert_eq!(
+            (m.a_inf.to_bits(), m.r2_a.min(m.r2_b).to_bits()),
+            (estimated.to_bits(), r2.to_bits())
+        );
+    }
+    for c in &id.matrix.couplings {
+        if c.model.selection != fdi_radiation::OrderSelection::BestAvailable {
+            assert!(named(&id, c.i, c.k).1.is_none(), "{}-{}", c.i + 1, c.k + 1);
+        }
     }
 }

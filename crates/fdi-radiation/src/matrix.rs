@@ -555,7 +555,7 @@ fn shared_jobs(
     shared
 }
 
-fn identify_coupling(
+pub(crate) fn identify_coupling(
     data: &MatrixData,
     options: &MatrixOptions,
     i: usize,

@@ -796,10 +796,15 @@ pub fn run_with_progress(
         notes.push(Note::NotPassive { couplings: not_passive });
     }
     jobs.sort_by_key(|j| (j.i, j.k));
+    let disagreements = if estimate {
+        Vec::new()
+    } else {
+        given_a_inf_disagreements(data, &matrix, &options, plan)
+    };
     let judge = |job: &mut CouplingJob, matrix: &MatrixModel| {
         if let Some(model) = matrix.model(job.i, job.k) {
             let max_order = job.fixed_order.unwrap_or(plan.options.max_order);
-            job.assessment = Some(verdict::assess(
+            let mut assessment = verdict::assess(
                 data,
                 job.i,
                 job.k,
@@ -807,7 +812,14 @@ pub fn run_with_progress(
                 &job.samples,
                 plan.options.r2_threshold,
                 max_order,
-            ));
+            );
+            if let Some((_, concern)) =
+                disagreements.iter().find(|((i, k), _)| (*i, *k) == (job.i, job.k))
+            {
+                assessment.concerns.push(concern.clone());
+                assessment.verdict = assessment.verdict.max(concern.severity());
+            }
+            job.assessment = Some(assessment);
         }
     };
     let judge_all = |jobs: &mut [CouplingJob], matrix: &MatrixModel| {
@@ -873,6 +885,42 @@ pub fn run_with_progress(
         identification.notes = notes;
     }
     Ok(identification)
+}
+
+/// The couplings whose order search could not meet the R² rule with the file's A∞ and meets
+/// it when A∞ is estimated from the same samples ([`verdict::Concern::AInfGivenDisagrees`]):
+/// one more search for each coupling that ended at its best available order, none for the
+/// others (a fixed order is the user's). The models are not changed.
+fn given_a_inf_disagreements(
+    data: &MatrixData,
+    matrix: &MatrixModel,
+    options: &MatrixOptions,
+    plan: &Plan,
+) -> Vec<((usize, usize), verdict::Concern)> {
+    let min_r2 = |m: &RadiationModel| m.r2_a.min(m.r2_b);
+    let unmet = |m: &RadiationModel| m.selection == crate::OrderSelection::BestAvailable;
+    let missing: Vec<&crate::matrix::CouplingModel> =
+        matrix.couplings.iter().filter(|c| unmet(&c.model)).collect();
+    if missing.is_empty() {
+        return Vec::new();
+    }
+    let estimating = MatrixOptions { estimate_a_inf: true, ..options.clone() };
+    let check = |c: &&crate::matrix::CouplingModel| {
+        let ov = estimating.overrides.iter().find(|o| (o.i, o.k) == (c.i, c.k));
+        let given = data.a_inf(c.i, c.k)?;
+        let m = crate::matrix::identify_coupling(data, &estimating, c.i, c.k, ov).ok()?;
+        (!unmet(&m)).then(|| {
+            let concern =
+                verdict::Concern::AInfGivenDisagrees { given, estimated: m.a_inf, r2: min_r2(&m) };
+            ((c.i, c.k), concern)
+        })
+    };
+    if plan.parallel {
+        use rayon::prelude::*;
+        missing.par_iter().filter_map(check).collect()
+    } else {
+        missing.iter().filter_map(check).collect()
+    }
 }
 
 /// Whether the negative damping of `band` lies in an irregular-frequency band that cleaning

@@ -299,3 +299,26 @@ fn fit_reads_hams_runs_by_their_control_file() {
     );
     assert!(stdout(&o).contains("* A_inf estimated from the data"), "{}", stdout(&o));
 }
+
+/// The same finite-depth HAMS run read as a plain WAMIT `.1` (outside HAMS's layout, so its
+/// infinite-depth limits are taken as A∞): roll fails, and the verdict names the file's A∞ as
+/// the cause.
+#[test]
+fn fit_names_a_file_a_inf_that_does_not_fit_the_data() {
+    let dir = tmp();
+    let d = dir.path();
+    let text =
+        std::fs::read_to_string(format!("{DATA}/hams/depth20_period/Output/Wamit_format/Buoy.1"))
+            .unwrap();
+    write(d, "depth20.1", &text);
+    let o = fdi(d, &["fit", "depth20.1", "--couplings", "4-4"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains(
+            "fail 4-4: R² 0.8816 below 0.99\nwarn 4-4: the file's A∞ 1.4408e6 does not fit these \
+             data: with A∞ estimated from them (1.2441e6, -13.6 %) R² is 0.9902 (--ainf estimate)\n"
+        ),
+        "{}",
+        stdout(&o)
+    );
+}

@@ -11,6 +11,7 @@
 //! | a gap in the samples ([`crate::admissible::Band::gaps`]) | always | |
 //! | diagonal not passive (exact test) | | always |
 //! | estimated A∞ of a diagonal | farther from `A(ω_max)` than the range of `A` and [`AINF_TREND`] of it | negative |
+//! | the file's A∞, where no order meets the R² rule with it and one does with A∞ estimated | always | |
 //! | samples removed | more than [`REMOVED_WARN`] | more than [`REMOVED_FAIL`] |
 //! | order at the largest allowed without meeting the rule | always | |
 //! | diagonal damping data negative over a band ([`crate::survey::non_physical_band`]) | | always |
@@ -130,6 +131,17 @@ pub enum Concern {
         /// `max A − min A` over the samples.
         range: f64,
     },
+    /// No order meets the R² rule with the file's A∞, and one does with A∞ estimated from the
+    /// same samples: the file's A∞ does not belong with these data (a model with A∞ estimated
+    /// is `--ainf estimate`'s; this one is kept).
+    AInfGivenDisagrees {
+        /// The file's A∞.
+        given: f64,
+        /// The estimate.
+        estimated: f64,
+        /// `min(R²_A, R²_B)` with the estimate.
+        r2: f64,
+    },
     /// Many samples were removed.
     SamplesRemoved {
         /// Removed (in the range).
@@ -157,6 +169,7 @@ impl Concern {
             Concern::NotPassive { .. } => "not_passive",
             Concern::NegativeAInf { .. } => "negative_ainf",
             Concern::AInfOffTrend { .. } => "ainf_off_trend",
+            Concern::AInfGivenDisagrees { .. } => "ainf_given_disagrees",
             Concern::SamplesRemoved { .. } => "samples_removed",
             Concern::OrderAtLimit { .. } => "order_at_limit",
             Concern::NonPhysicalData(_) => "non_physical",
@@ -220,6 +233,12 @@ impl fmt::Display for Concern {
             Concern::AInfOffTrend { value, a_last, range } => write!(
                 f,
                 "estimated A∞ {value:.4e} is far from A(ω_max) = {a_last:.4e} (range of A {range:.4e})"
+            ),
+            Concern::AInfGivenDisagrees { given, estimated, r2 } => write!(
+                f,
+                "the file's A∞ {given:.4e} does not fit these data: with A∞ estimated from them \
+                 ({estimated:.4e}, {:+.1} %) R² is {r2:.4} (--ainf estimate)",
+                100.0 * (estimated - given) / given.abs()
             ),
             Concern::SamplesRemoved { removed, total } => {
                 write!(f, "{removed} of {total} samples removed")
