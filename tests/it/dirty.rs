@@ -283,6 +283,7 @@ fn the_whole_matrix_bands_agree_with_a_dense_scan() {
     ]
     .map(fixture)
     .to_vec();
+    files.extend(["lid_period", "depth20_period"].map(hams));
     files.extend(
         ["wamit-fpso/fpso.1", "veres-supply/input.re7", "capytaine-sphere/sphere_hydrodynamics.nc"]
             .map(|f| shared.join(f))
@@ -343,10 +344,11 @@ fn fixtures_and_shared(fixtures: &[&str], shared: &[&str]) -> Vec<PathBuf> {
 /// accepted as passive.
 #[test]
 fn the_compact_bands_agree_with_a_dense_scan() {
-    let files = fixtures_and_shared(
+    let mut files = fixtures_and_shared(
         &["nolid_cylinder.nc", "lid_cylinder.nc", "axisymmetric_float.nc", "coarse_gap.nc"],
         &["wamit-fpso/fpso.1", "capytaine-sphere/sphere_hydrodynamics.nc"],
     );
+    files.extend(["lid_period", "depth20_period"].map(hams));
     let mut tested = 0;
     for path in &files {
         let name = path.file_name().unwrap().to_string_lossy();
@@ -382,10 +384,11 @@ fn the_compact_bands_agree_with_a_dense_scan() {
 /// states.
 #[test]
 fn the_compact_diagonals_are_passive_between_and_beyond_the_samples() {
-    let files = fixtures_and_shared(
+    let mut files = fixtures_and_shared(
         &["coarse_gap.nc", "lid_cylinder.nc", "two_body_wec.nc"],
         &["wamit-fpso/fpso.1", "nemoh-ellipsoid/RadiationCoefficients.tec"],
     );
+    files.extend(["lid_period", "depth20_period"].map(hams));
     let mut repaired = 0;
     for path in &files {
         let name = path.file_name().unwrap().to_string_lossy();
