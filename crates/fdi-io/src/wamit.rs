@@ -623,17 +623,17 @@ impl Context {
         if let Some(t) = self.hams_type {
             // HAMS's own two constants, unless a gravity option replaces both.
             let g = self.g.map_or(HAMS_GRAVITY, |(g, _)| g);
-            let gravity = match (self.depth, self.g) {
-                (None, _) => Gravity { g, depth: None },
-                (Some(h), Some((g, "option"))) => Gravity { g, depth: Some(h) },
-                (Some(h), _) => Gravity { g: HAMS_DISPERSION_GRAVITY, depth: Some(h) },
+            let dispersion = match (self.depth, self.g) {
+                (None, _) => Dispersion { g, depth: None },
+                (Some(h), Some((g, "option"))) => Dispersion { g, depth: Some(h) },
+                (Some(h), _) => Dispersion { g: HAMS_DISPERSION_GRAVITY, depth: Some(h) },
             };
             let column = match t {
                 1 => FirstColumn::DeepWavenumber { g },
-                2 => FirstColumn::Wavenumber(gravity),
+                2 => FirstColumn::Wavenumber(dispersion),
                 3 => FirstColumn::Frequency { hams: true },
                 4 => FirstColumn::Period,
-                _ => FirstColumn::Wavelength(gravity),
+                _ => FirstColumn::Wavelength(dispersion),
             };
             let (what, unit) = column.describe();
             let shown = format!("{what} in {unit} (HAMS Output_frequency_type {t})");
@@ -669,20 +669,20 @@ enum FirstColumn {
     /// HAMS 1: ν = ω²/g, 1/m.
     DeepWavenumber { g: f64 },
     /// HAMS 2: the wavenumber k, 1/m, ω² = g k tanh kh.
-    Wavenumber(Gravity),
+    Wavenumber(Dispersion),
     /// HAMS 5: the wavelength 2π/k, m.
-    Wavelength(Gravity),
+    Wavelength(Dispersion),
 }
 
 /// The dispersion relation a wavenumber was computed with: ω² = g k tanh kh, or g k for an
 /// infinite depth (`None`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Gravity {
+struct Dispersion {
     g: f64,
     depth: Option<f64>,
 }
 
-impl Gravity {
+impl Dispersion {
     /// ω for the wavenumber `k`.
     fn omega(self, k: f64) -> f64 {
         (self.g * k * self.depth.map_or(1.0, |h| (k * h).tanh())).sqrt()
@@ -718,8 +718,8 @@ impl FirstColumn {
             FirstColumn::Period => 2.0 * PI / v,
             FirstColumn::Frequency { .. } => v,
             FirstColumn::DeepWavenumber { g } => (g * v).sqrt(),
-            FirstColumn::Wavenumber(gravity) => gravity.omega(v),
-            FirstColumn::Wavelength(gravity) => gravity.omega(2.0 * PI / v),
+            FirstColumn::Wavenumber(dispersion) => dispersion.omega(v),
+            FirstColumn::Wavelength(dispersion) => dispersion.omega(2.0 * PI / v),
         }
     }
 }
