@@ -36,6 +36,7 @@ import re
 import resource
 import shutil
 import statistics
+import struct
 import subprocess
 import sys
 import tempfile
@@ -181,7 +182,6 @@ def machine():
 def linkage(path):
     """"static" when the ELF file at path has no program interpreter (no dynamic loader runs
     before it), "dynamic" when it has one, "unknown" for a file that is not ELF."""
-    import struct
     try:
         with open(path, "rb") as f:
             head = f.read(64)

@@ -418,15 +418,7 @@ pub fn parse_cfg(text: &str) -> Result<CfgInfo, ReadError> {
             continue;
         }
         let value = value.split_whitespace().next().unwrap_or("");
-        let parsed: u8 = value.parse().map_err(|_| {
-            ReadError::at(
-                line_no,
-                ReadErrorKind::Syntax {
-                    expected: format!("an integer value of {key}"),
-                    found: format!("`{}`", text::clip(value)),
-                },
-            )
-        })?;
+        let parsed = small_integer(value, line_no, &key)?;
         match key.as_str() {
             "IPEROUT" => info.iperout = Some(parsed),
             "IPERIO" => iperio = Some(parsed),
@@ -452,22 +444,27 @@ pub fn parse_hams_control(text: &str) -> Result<HamsControl, ReadError> {
         let (Some(key), value) = (tokens.next(), tokens.next().unwrap_or("")) else { continue };
         if key.eq_ignore_ascii_case("Output_frequency_type") && info.output_frequency_type.is_none()
         {
-            let parsed: u8 = value.parse().map_err(|_| {
-                ReadError::at(
-                    line_no,
-                    ReadErrorKind::Syntax {
-                        expected: "an integer value of Output_frequency_type".into(),
-                        found: format!("`{}`", text::clip(value)),
-                    },
-                )
-            })?;
-            info.output_frequency_type = Some(parsed);
+            info.output_frequency_type =
+                Some(small_integer(value, line_no, "Output_frequency_type")?);
         } else if key.eq_ignore_ascii_case("Waterdepth") && info.depth.is_none() {
             let h = text::number(value, line_no, "Waterdepth")?;
             info.depth = Some((h > 0.0).then_some(h));
         }
     }
     Ok(info)
+}
+
+/// The small integer value of configuration key `key` at `line_no`.
+fn small_integer(value: &str, line_no: usize, key: &str) -> Result<u8, ReadError> {
+    value.parse().map_err(|_| {
+        ReadError::at(
+            line_no,
+            ReadErrorKind::Syntax {
+                expected: format!("an integer value of {key}"),
+                found: format!("`{}`", text::clip(value)),
+            },
+        )
+    })
 }
 
 /// `<project>/Input/ControlFile.in` for a `.1` at `<project>/Output/Wamit_format/NAME.1`, the
@@ -798,6 +795,7 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
     }
     // The first column's meaning: WAMIT's IPEROUT, or what HAMS's control file says.
     let (column, first_column, first_column_source) = ctx.first_column()?;
+    let first_column_key = if ctx.hams_type.is_some() { "first_column" } else { "iperout" };
 
     let mut table = LongTable::default();
     let mut tally = DuplicateTally::default();
@@ -978,11 +976,8 @@ fn parse_with(text: &str, mut ctx: Context) -> Result<HydroDatabase, ReadError> 
         ("ulen".into(), text::show(ulen)),
         ("ulen_source".into(), ulen_source.into()),
         ("g_source".into(), g_source.into()),
-        (if ctx.hams_type.is_some() { "first_column" } else { "iperout" }.into(), first_column),
-        (
-            if ctx.hams_type.is_some() { "first_column_source" } else { "iperout_source" }.into(),
-            first_column_source.into(),
-        ),
+        (first_column_key.into(), first_column),
+        (format!("{first_column_key}_source"), first_column_source.into()),
         ("nbody".into(), n_bodies.to_string()),
         ("nbody_source".into(), nbody_source.into()),
     ];

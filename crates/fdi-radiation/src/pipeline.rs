@@ -816,8 +816,7 @@ pub fn run_with_progress(
             if let Some((_, concern)) =
                 disagreements.iter().find(|((i, k), _)| (*i, *k) == (job.i, job.k))
             {
-                assessment.concerns.push(concern.clone());
-                assessment.verdict = assessment.verdict.max(concern.severity());
+                assessment.add(concern.clone());
             }
             job.assessment = Some(assessment);
         }

@@ -263,6 +263,14 @@ pub struct Assessment {
     pub impulse_error: f64,
 }
 
+impl Assessment {
+    /// Adds a concern found outside [`assess`] (it needs another fit), the verdict with it.
+    pub(crate) fn add(&mut self, concern: Concern) {
+        self.verdict = self.verdict.max(concern.severity());
+        self.concerns.push(concern);
+    }
+}
+
 /// Judges the model of coupling `(i, k)` fitted to `samples` of `data`.
 pub(crate) fn assess(
     data: &MatrixData,
